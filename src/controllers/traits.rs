@@ -1,0 +1,128 @@
+//! The controller interface (reference `AbstractController`, spec §3).
+//!
+//! A controller maps a measurement (position, velocity, torque, time) to a desired position,
+//! desired velocity and torque. `None` for position/velocity means pure torque control (the
+//! motor-side kp/kd are zeroed); `None` for the torque means "no output, let another
+//! controller act" (the reference LQR outside its torque limit). An `Err` means "go safe".
+
+use crate::plant::State;
+use thiserror::Error;
+
+/// What a controller sees each tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Measurement {
+    /// Measured angle, rad.
+    pub pos_rad: f64,
+    /// Measured (possibly filtered) velocity, rad/s.
+    pub vel_rad_s: f64,
+    /// Measured torque, N·m.
+    pub torque_nm: f64,
+    /// Session time, s.
+    pub time_s: f64,
+}
+
+impl Measurement {
+    /// A measurement of state `x` at time `time_s` with zero measured torque.
+    pub fn of_state(x: &State, time_s: f64) -> Self {
+        Self { pos_rad: x.theta_rad, vel_rad_s: x.omega_rad_s, torque_nm: 0.0, time_s }
+    }
+}
+
+/// What a controller asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Output {
+    /// Desired position for the motor's PD term, rad (`None`: kp is zeroed).
+    pub pos_rad: Option<f64>,
+    /// Desired velocity for the motor's PD term, rad/s (`None`: kd is zeroed).
+    pub vel_rad_s: Option<f64>,
+    /// Feed-forward torque, N·m (`None`: no output, another controller may act).
+    pub torque_nm: Option<f64>,
+}
+
+impl Output {
+    /// Pure torque control.
+    #[inline]
+    pub const fn torque(torque_nm: f64) -> Self {
+        Self { pos_rad: None, vel_rad_s: None, torque_nm: Some(torque_nm) }
+    }
+
+    /// No output at all.
+    pub const NONE: Output = Output { pos_rad: None, vel_rad_s: None, torque_nm: None };
+}
+
+/// Why a controller could not produce an output. Every variant means "go safe".
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ControlError {
+    /// The controller computed a non-finite torque.
+    #[error("controller '{controller}' produced a non-finite torque ({value})")]
+    NonFinite {
+        /// Controller name.
+        controller: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// The measurement itself was not finite.
+    #[error("non-finite measurement (pos {pos_rad}, vel {vel_rad_s})")]
+    BadMeasurement {
+        /// Measured position.
+        pos_rad: f64,
+        /// Measured velocity.
+        vel_rad_s: f64,
+    },
+    /// The controller failed for a reason of its own.
+    #[error("controller '{controller}' failed: {reason}")]
+    Failed {
+        /// Controller name.
+        controller: &'static str,
+        /// Why.
+        reason: &'static str,
+    },
+}
+
+/// One control law. Implementations must not block, allocate or log in [`Controller::control`].
+pub trait Controller: Send {
+    /// Short name, e.g. `lqr`.
+    fn name(&self) -> &'static str;
+    /// Reset internal state (counters, integrators) for a run starting at `x0`.
+    fn reset(&mut self, x0: &State);
+    /// Set the goal state (most controllers: the upright [π, 0]).
+    fn set_goal(&mut self, goal: &State);
+    /// One tick.
+    fn control(&mut self, m: &Measurement) -> Result<Output, ControlError>;
+    /// Name of the law currently acting (differs from `name` for combined controllers).
+    fn active(&self) -> &'static str {
+        self.name()
+    }
+}
+
+/// Reject non-finite measurements before a law sees them.
+#[inline]
+pub fn check_measurement(m: &Measurement) -> Result<(), ControlError> {
+    if m.pos_rad.is_finite() && m.vel_rad_s.is_finite() {
+        Ok(())
+    } else {
+        Err(ControlError::BadMeasurement { pos_rad: m.pos_rad, vel_rad_s: m.vel_rad_s })
+    }
+}
+
+/// Turn a computed torque into an output, rejecting NaN/inf.
+#[inline]
+pub fn finite_torque(controller: &'static str, torque_nm: f64) -> Result<f64, ControlError> {
+    if torque_nm.is_finite() { Ok(torque_nm) } else { Err(ControlError::NonFinite { controller, value: torque_nm }) }
+}
+
+/// The zero-torque controller (`none`): a free pendulum.
+#[derive(Debug, Clone, Default)]
+pub struct ZeroTorque;
+
+impl Controller for ZeroTorque {
+    fn name(&self) -> &'static str {
+        "none"
+    }
+    fn reset(&mut self, _x0: &State) {}
+    fn set_goal(&mut self, _goal: &State) {}
+    fn control(&mut self, m: &Measurement) -> Result<Output, ControlError> {
+        check_measurement(m)?;
+        Ok(Output::torque(0.0))
+    }
+}

@@ -1,0 +1,15 @@
+//! pendulum — operator console and toolkit for the torque-limited simple pendulum bench.
+//!
+//! The crate is a library plus the `pendulum` binary. Every layer lives in its own module:
+//! the pure plant model ([`plant`]), integrators and the offline simulator ([`sim`]),
+//! trajectory files ([`traj`]), typed profiles and presets ([`config`]), controllers
+//! ([`controllers`]), the CAN protocol and motor specs ([`hardware`]) and the command-line
+//! front end ([`cli`]). See `docs/ARCHITECTURE.md` for the data flow.
+
+pub mod cli;
+pub mod config;
+pub mod controllers;
+pub mod hardware;
+pub mod plant;
+pub mod sim;
+pub mod traj;

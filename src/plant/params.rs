@@ -1,0 +1,63 @@
+//! Physical parameters of the pendulum (point mass on a massless rod, reference §1).
+
+use serde::Serialize;
+
+/// The parameters of the pendulum plant, resolved (inertia already defaulted to m·l²).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PendulumParams {
+    /// Point mass at the tip, kg.
+    pub mass_kg: f64,
+    /// Distance of the mass from the axis, m.
+    pub length_m: f64,
+    /// Viscous friction coefficient b, N·m·s/rad.
+    pub damping_nms: f64,
+    /// Coulomb friction torque F_c, N·m.
+    pub coulomb_nm: f64,
+    /// Gravitational acceleration, m/s² (positive downwards).
+    pub gravity_m_s2: f64,
+    /// Moment of inertia about the axis, kg·m² (reference default: m·l²).
+    pub inertia_kgm2: f64,
+    /// Actuator torque limit τmax, N·m (may be `f64::INFINITY`).
+    pub torque_limit_nm: f64,
+}
+
+impl PendulumParams {
+    /// Build parameters; `inertia_kgm2 = None` means the point-mass inertia m·l².
+    pub fn new(
+        mass_kg: f64,
+        length_m: f64,
+        damping_nms: f64,
+        coulomb_nm: f64,
+        gravity_m_s2: f64,
+        inertia_kgm2: Option<f64>,
+        torque_limit_nm: f64,
+    ) -> Self {
+        Self {
+            mass_kg,
+            length_m,
+            damping_nms,
+            coulomb_nm,
+            gravity_m_s2,
+            inertia_kgm2: inertia_kgm2.unwrap_or(mass_kg * length_m * length_m),
+            torque_limit_nm,
+        }
+    }
+
+    /// The setup of the reference's controller benchmark (spec §8.1, `benchmark_controller.py`):
+    /// m 0.57288 kg, l 0.5 m, b 0.10, F_c 0, g 9.81, I = m·l², τmax 2.5 N·m.
+    pub fn reference_benchmark() -> Self {
+        Self::new(0.57288, 0.5, 0.10, 0.0, 9.81, None, 2.5)
+    }
+
+    /// The gravity torque amplitude m·g·l, N·m.
+    #[inline]
+    pub fn mgl(&self) -> f64 {
+        self.mass_kg * self.gravity_m_s2 * self.length_m
+    }
+
+    /// Return a copy with another torque limit.
+    pub fn with_torque_limit(mut self, torque_limit_nm: f64) -> Self {
+        self.torque_limit_nm = torque_limit_nm;
+        self
+    }
+}

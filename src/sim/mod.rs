@@ -1,0 +1,7 @@
+//! Integrators and the offline simulator (reference `Simulator`, spec §2).
+
+pub mod integrator;
+pub mod simulate;
+
+pub use integrator::Integrator;
+pub use simulate::{NoHooks, SimError, SimHooks, SimResult, SimSpec, simulate};
