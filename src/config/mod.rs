@@ -1,1 +1,20 @@
-//! (module under construction)
+//! Typed configuration: bench profiles (`profiles/*.toml`) and `--set` overrides.
+//!
+//! Files are parsed into raw serde types (`deny_unknown_fields`, every value with its span),
+//! overrides are merged in, and the result is validated into [`Profile`]. Every error names
+//! the file, line and column (or the override), the field, the value and the accepted range.
+
+pub mod check;
+pub mod error;
+pub mod overrides;
+pub mod preset;
+pub mod profile;
+pub mod raw;
+pub mod source;
+
+pub use error::ConfigError;
+pub use overrides::Override;
+pub use profile::{
+    LoopConfig, MotorBackend, MotorConfig, Profile, RecordingConfig, SafetyLimits, SimMotorConfig, BUILTIN_SIM_PROFILE,
+};
+pub use source::SourceText;

@@ -1,5 +1,34 @@
-//! Controllers: the [`Controller`] trait and one law per file.
+//! Controllers: the [`Controller`] trait and one law per file (spec §4).
+//!
+//! | kind | file | law |
+//! |---|---|---|
+//! | `open_loop` | [`open_loop`] | play a trajectory back |
+//! | `pid` | [`pid`] | PID on the trajectory error + feed-forward |
+//! | `tvlqr` | [`tvlqr`] | time-varying LQR along a trajectory, then LQR |
+//! | `gravity_compensation` | [`gravity_compensation`] | τ = m·g·l·sin θ |
+//! | `energy_shaping` | [`energy_shaping`] | τ = −k·θ̇·(E − E_des) + b·θ̇ with a kick |
+//! | `lqr` | [`lqr`] | τ = −K·δ, no output beyond the limit |
+//! | `energy_shaping_lqr` | [`energy_shaping_lqr`] | energy shaping until LQR can act |
+//! | `open_loop_lqr` | [`open_loop_lqr`] | open loop until LQR can act |
+//! | `combined` | [`combined`] | A until a condition, then B |
+//!
+//! Presets (`controllers/*.toml`) are read by [`crate::config::preset`] and turned into controllers by
+//! [`build`].
 
+pub mod build;
+pub mod combined;
+pub mod energy_shaping;
+pub mod energy_shaping_lqr;
+pub mod follower;
+pub mod gravity_compensation;
+pub mod lqr;
+pub mod open_loop;
+pub mod open_loop_lqr;
+pub mod pid;
+pub mod riccati;
 pub mod traits;
+pub mod tvlqr;
 
+pub use build::{BuildError, build_controller, resolve_preset};
+pub use crate::config::preset::{Kind, Preset, PresetSpec};
 pub use traits::{ControlError, Controller, Measurement, Output, ZeroTorque, check_measurement, finite_torque};

@@ -1,0 +1,336 @@
+//! Controller presets (`controllers/*.toml`): a `kind`, its gains and, for trajectory
+//! followers, a trajectory file (relative to the preset file, or absolute). Keys that the kind
+//! does not use are rejected, so a typo never silently changes behaviour.
+
+use super::check::{Locator, invalid, number, required};
+use super::error::ConfigError;
+use super::raw::Field;
+use super::source::SourceText;
+use crate::controllers::combined::Condition;
+use crate::controllers::follower::Playback;
+use crate::controllers::lqr::LqrWeights;
+use crate::controllers::pid::PidGains;
+use crate::controllers::tvlqr::TvlqrWeights;
+use crate::plant::State;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCondition {
+    when: Option<Field<String>>,
+    state: Option<Field<[f64; 2]>>,
+    pos_tol_rad: Option<Field<f64>>,
+    vel_tol_rad_s: Option<Field<f64>>,
+    time_s: Option<Field<f64>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPreset {
+    kind: Option<Field<String>>,
+    description: Option<Field<String>>,
+    torque_limit_nm: Option<Field<f64>>,
+    k: Option<Field<f64>>,
+    q_diag: Option<Field<[f64; 2]>>,
+    r: Option<Field<f64>>,
+    qf_diag: Option<Field<[f64; 2]>>,
+    rho: Option<Field<f64>>,
+    clip: Option<Field<bool>>,
+    kp: Option<Field<f64>>,
+    ki: Option<Field<f64>>,
+    kd: Option<Field<f64>>,
+    feed_forward: Option<Field<bool>>,
+    trajectory: Option<Field<String>>,
+    playback: Option<Field<String>>,
+    first: Option<Field<String>>,
+    second: Option<Field<String>>,
+    switch: Option<RawCondition>,
+    switch_back: Option<RawCondition>,
+    compute_both: Option<Field<bool>>,
+}
+
+/// The controller kinds (the names scripts rely on).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// `open_loop`
+    OpenLoop,
+    /// `pid`
+    Pid,
+    /// `tvlqr`
+    Tvlqr,
+    /// `gravity_compensation`
+    GravityCompensation,
+    /// `energy_shaping`
+    EnergyShaping,
+    /// `lqr`
+    Lqr,
+    /// `energy_shaping_lqr`
+    EnergyShapingLqr,
+    /// `open_loop_lqr`
+    OpenLoopLqr,
+    /// `combined`
+    Combined,
+}
+
+const KINDS: [(&str, Kind, &[&str]); 9] = [
+    ("open_loop", Kind::OpenLoop, &["trajectory", "playback"]),
+    ("pid", Kind::Pid, &["trajectory", "playback", "kp", "ki", "kd", "feed_forward"]),
+    ("tvlqr", Kind::Tvlqr, &["trajectory", "q_diag", "r", "qf_diag"]),
+    ("gravity_compensation", Kind::GravityCompensation, &[]),
+    ("energy_shaping", Kind::EnergyShaping, &["k"]),
+    ("lqr", Kind::Lqr, &["q_diag", "r", "rho", "clip"]),
+    ("energy_shaping_lqr", Kind::EnergyShapingLqr, &["k", "q_diag", "r", "rho"]),
+    ("open_loop_lqr", Kind::OpenLoopLqr, &["trajectory", "playback", "q_diag", "r", "rho"]),
+    ("combined", Kind::Combined, &["first", "second", "switch", "switch_back", "compute_both"]),
+];
+
+impl Kind {
+    /// The name used in files.
+    pub fn as_str(self) -> &'static str {
+        KINDS.iter().find(|k| k.1 == self).map_or("?", |k| k.0)
+    }
+}
+
+/// What a validated preset asks for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PresetSpec {
+    /// Open loop.
+    OpenLoop {
+        /// Trajectory file.
+        trajectory: PathBuf,
+        /// Indexing.
+        playback: Playback,
+    },
+    /// PID.
+    Pid {
+        /// Trajectory file.
+        trajectory: PathBuf,
+        /// Indexing.
+        playback: Playback,
+        /// Gains.
+        gains: PidGains,
+    },
+    /// TVLQR.
+    Tvlqr {
+        /// Trajectory file.
+        trajectory: PathBuf,
+        /// Weights.
+        weights: TvlqrWeights,
+    },
+    /// Gravity compensation.
+    GravityCompensation,
+    /// Energy shaping.
+    EnergyShaping {
+        /// Energy gain.
+        k: f64,
+    },
+    /// LQR.
+    Lqr {
+        /// Weights.
+        weights: LqrWeights,
+    },
+    /// Energy shaping + LQR.
+    EnergyShapingLqr {
+        /// Energy gain.
+        k: f64,
+        /// LQR weights.
+        lqr: LqrWeights,
+    },
+    /// Open loop + LQR.
+    OpenLoopLqr {
+        /// Trajectory file.
+        trajectory: PathBuf,
+        /// Indexing.
+        playback: Playback,
+        /// LQR weights.
+        lqr: LqrWeights,
+    },
+    /// Combined.
+    Combined {
+        /// Preset name/path of A.
+        first: String,
+        /// Preset name/path of B.
+        second: String,
+        /// Condition A → B.
+        to_b: Condition,
+        /// Condition B → A (None: never back).
+        to_a: Option<Condition>,
+        /// Run the inactive one too.
+        compute_both: bool,
+    },
+}
+
+/// A validated controller preset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Preset {
+    /// File stem.
+    pub name: String,
+    /// Where it came from.
+    pub path: PathBuf,
+    /// Kind.
+    pub kind: Kind,
+    /// One-line description.
+    pub description: String,
+    /// Torque limit of the controller (≤ the profile's), N·m.
+    pub torque_limit_nm: Option<f64>,
+    /// Parameters.
+    pub spec: PresetSpec,
+}
+
+struct Loc<'a>(&'a SourceText);
+impl Locator for Loc<'_> {
+    fn locate(&self, _field: &str, span: &std::ops::Range<usize>) -> String {
+        self.0.locate(span)
+    }
+    fn file(&self) -> &str {
+        &self.0.name
+    }
+}
+
+impl Preset {
+    /// Load and validate a preset file.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        Self::from_source(&SourceText::read(path)?, path)
+    }
+
+    /// Validate preset text; `path` anchors relative trajectory paths.
+    pub fn from_source(src: &SourceText, path: &Path) -> Result<Self, ConfigError> {
+        let raw: RawPreset = src.parse()?;
+        let loc = Loc(src);
+        let kind_f = required(&loc, "kind", &raw.kind, "one of open_loop, pid, tvlqr, gravity_compensation, energy_shaping, lqr, energy_shaping_lqr, open_loop_lqr, combined")?;
+        let Some(&(_, kind, allowed)) = KINDS.iter().find(|k| k.0 == kind_f.get_ref()) else {
+            let names = KINDS.iter().map(|k| k.0).collect::<Vec<_>>().join(", ");
+            return Err(invalid(&loc, "kind", kind_f, format!("is not a controller kind (accepted: {names})")));
+        };
+        check_keys(&loc, &raw, kind, allowed)?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let spec = build_spec(&loc, &raw, kind, base)?;
+        let torque_limit_nm = match &raw.torque_limit_nm {
+            Some(f) => Some(number(&loc, "torque_limit_nm", f, (0.0, true), (f64::MAX, false), "N·m")?),
+            None => None,
+        };
+        Ok(Preset {
+            name: path.file_stem().map_or_else(|| "preset".into(), |s| s.to_string_lossy().into_owned()),
+            path: path.to_path_buf(),
+            kind,
+            description: raw.description.as_ref().map_or_else(String::new, |d| d.get_ref().clone()),
+            torque_limit_nm,
+            spec,
+        })
+    }
+}
+
+fn set_keys(raw: &RawPreset) -> Vec<(&'static str, std::ops::Range<usize>)> {
+    let mut v = Vec::new();
+    macro_rules! key {
+        ($($f:ident),*) => { $(if let Some(x) = &raw.$f { v.push((stringify!($f), x.span())); })* };
+    }
+    key!(k, q_diag, r, qf_diag, rho, clip, kp, ki, kd, feed_forward, trajectory, playback, first, second, compute_both);
+    for (name, c) in [("switch", &raw.switch), ("switch_back", &raw.switch_back)] {
+        if let Some(c) = c {
+            v.push((name, c.when.as_ref().map_or(0..0, |w| w.span())));
+        }
+    }
+    v
+}
+
+fn check_keys(loc: &Loc<'_>, raw: &RawPreset, kind: Kind, allowed: &[&str]) -> Result<(), ConfigError> {
+    for (key, span) in set_keys(raw) {
+        if !allowed.contains(&key) {
+            let keys = if allowed.is_empty() { "none".to_string() } else { allowed.join(", ") };
+            return Err(ConfigError::Invalid {
+                location: loc.0.locate(&span),
+                field: key.into(),
+                value: "…".into(),
+                reason: format!("is not used by kind '{}' (its keys: {keys})", kind.as_str()),
+            });
+        }
+    }
+    Ok(())
+}
+
+fn build_spec(loc: &Loc<'_>, raw: &RawPreset, kind: Kind, base: &Path) -> Result<PresetSpec, ConfigError> {
+    let traj = || -> Result<PathBuf, ConfigError> {
+        let f = required(loc, "trajectory", &raw.trajectory, "a trajectory CSV, relative to the preset file")?;
+        let p = Path::new(f.get_ref());
+        Ok(if p.is_absolute() { p.to_path_buf() } else { base.join(p) })
+    };
+    let playback = || -> Result<Playback, ConfigError> {
+        raw.playback.as_ref().map_or(Ok(Playback::Time), |f| f.get_ref().parse().map_err(|e: String| invalid(loc, "playback", f, e)))
+    };
+    Ok(match kind {
+        Kind::OpenLoop => PresetSpec::OpenLoop { trajectory: traj()?, playback: playback()? },
+        Kind::Pid => PresetSpec::Pid { trajectory: traj()?, playback: playback()?, gains: pid_gains(loc, raw)? },
+        Kind::Tvlqr => {
+            let lqr = lqr_weights(loc, raw, [10.0, 1.0], 2.0)?;
+            let qf_diag = raw.qf_diag.as_ref().map(|f| diag(loc, "qf_diag", f)).transpose()?;
+            PresetSpec::Tvlqr { trajectory: traj()?, weights: TvlqrWeights { q_diag: lqr.q_diag, r: lqr.r, qf_diag } }
+        }
+        Kind::GravityCompensation => PresetSpec::GravityCompensation,
+        Kind::EnergyShaping => PresetSpec::EnergyShaping { k: gain(loc, "k", &raw.k, 1.0)? },
+        Kind::Lqr => PresetSpec::Lqr { weights: lqr_weights(loc, raw, [10.0, 1.0], 1.0)? },
+        Kind::EnergyShapingLqr => PresetSpec::EnergyShapingLqr { k: gain(loc, "k", &raw.k, 1.0)?, lqr: lqr_weights(loc, raw, [10.0, 1.0], 1.0)? },
+        Kind::OpenLoopLqr => PresetSpec::OpenLoopLqr { trajectory: traj()?, playback: playback()?, lqr: lqr_weights(loc, raw, [10.0, 1.0], 1.0)? },
+        Kind::Combined => combined_spec(loc, raw)?,
+    })
+}
+
+fn gain(loc: &Loc<'_>, field: &str, f: &Option<Field<f64>>, default: f64) -> Result<f64, ConfigError> {
+    f.as_ref().map_or(Ok(default), |f| number(loc, field, f, (0.0, false), (1e6, false), ""))
+}
+
+fn diag(loc: &Loc<'_>, field: &str, f: &Field<[f64; 2]>) -> Result<[f64; 2], ConfigError> {
+    let d = *f.get_ref();
+    if d.iter().all(|v| v.is_finite() && *v >= 0.0) && d.iter().any(|v| *v > 0.0) {
+        Ok(d)
+    } else {
+        Err(invalid(loc, field, f, "must be two finite weights ≥ 0, not both 0 (accepted: [q1, q2], 0 ≤ qi < ∞)".into()))
+    }
+}
+
+fn lqr_weights(loc: &Loc<'_>, raw: &RawPreset, q_default: [f64; 2], r_default: f64) -> Result<LqrWeights, ConfigError> {
+    let q_diag = raw.q_diag.as_ref().map_or(Ok(q_default), |f| diag(loc, "q_diag", f))?;
+    let r = raw.r.as_ref().map_or(Ok(r_default), |f| number(loc, "r", f, (0.0, true), (1e9, false), ""))?;
+    let rho = raw.rho.as_ref().map(|f| number(loc, "rho", f, (0.0, true), (f64::MAX, false), "")).transpose()?;
+    Ok(LqrWeights { q_diag, r, rho, clip: raw.clip.as_ref().is_some_and(|c| *c.get_ref()) })
+}
+
+fn pid_gains(loc: &Loc<'_>, raw: &RawPreset) -> Result<PidGains, ConfigError> {
+    Ok(PidGains {
+        kp: gain(loc, "kp", &raw.kp, 0.0)?,
+        ki: gain(loc, "ki", &raw.ki, 0.0)?,
+        kd: gain(loc, "kd", &raw.kd, 0.0)?,
+        feed_forward: raw.feed_forward.as_ref().is_none_or(|f| *f.get_ref()),
+    })
+}
+
+fn condition(loc: &Loc<'_>, section: &str, c: &RawCondition) -> Result<Condition, ConfigError> {
+    let field = format!("{section}.when");
+    let when = required(loc, &field, &c.when, "\"near\", \"far\" or \"after\"")?;
+    let tol = |name: &str, f: &Option<Field<f64>>, default: f64| {
+        f.as_ref().map_or(Ok(default), |f| number(loc, &format!("{section}.{name}"), f, (0.0, true), (100.0, false), ""))
+    };
+    let state = c.state.as_ref().map_or(State::UPRIGHT, |s| State::new(s.get_ref()[0], s.get_ref()[1]));
+    let (pos_tol_rad, vel_tol_rad_s) = (tol("pos_tol_rad", &c.pos_tol_rad, 0.1)?, tol("vel_tol_rad_s", &c.vel_tol_rad_s, 0.1)?);
+    match when.get_ref().as_str() {
+        "near" => Ok(Condition::Near { state, pos_tol_rad, vel_tol_rad_s }),
+        "far" => Ok(Condition::Far { state, pos_tol_rad, vel_tol_rad_s }),
+        "after" => {
+            let t = required(loc, &format!("{section}.time_s"), &c.time_s, "s")?;
+            Ok(Condition::After { time_s: number(loc, &format!("{section}.time_s"), t, (0.0, false), (1e9, false), "s")? })
+        }
+        _ => Err(invalid(loc, &field, when, "is not a condition (accepted: \"near\", \"far\", \"after\")".into())),
+    }
+}
+
+fn combined_spec(loc: &Loc<'_>, raw: &RawPreset) -> Result<PresetSpec, ConfigError> {
+    let first = required(loc, "first", &raw.first, "a preset name or path")?.get_ref().clone();
+    let second = required(loc, "second", &raw.second, "a preset name or path")?.get_ref().clone();
+    let to_b = match &raw.switch {
+        Some(c) => condition(loc, "switch", c)?,
+        None => return Err(ConfigError::Missing { path: loc.0.name.clone(), field: "switch".into(), hint: "a [switch] table".into() }),
+    };
+    let to_a = raw.switch_back.as_ref().map(|c| condition(loc, "switch_back", c)).transpose()?;
+    Ok(PresetSpec::Combined { first, second, to_b, to_a, compute_both: raw.compute_both.as_ref().is_some_and(|c| *c.get_ref()) })
+}

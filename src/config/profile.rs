@@ -1,0 +1,348 @@
+//! The validated bench profile: pendulum, motor, loop, safety envelope, simulated motor and
+//! recording settings. See `docs/profiles.md` for every key and its accepted range.
+
+use super::check::{Locator, integer, invalid, number, required};
+use super::error::ConfigError;
+use super::overrides::Override;
+use super::raw::{Field, RawProfile};
+use super::source::SourceText;
+use crate::hardware::motors::MotorSpec;
+use crate::plant::{PendulumParams, State};
+use crate::sim::Integrator;
+use serde::Serialize;
+use sha2::{Digest, Sha256};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// The built-in simulation profile (`profiles/sim.toml`), so `pendulum` works anywhere.
+pub const BUILTIN_SIM_PROFILE: &str = include_str!("../../profiles/sim.toml");
+
+/// Which motor backend a session drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotorBackend {
+    /// The simulated pendulum.
+    Sim,
+    /// The real motor over SocketCAN.
+    Can,
+}
+
+/// `[motor]`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MotorConfig {
+    /// Backend.
+    pub backend: MotorBackend,
+    /// Motor variant (see `hardware/motors/`).
+    pub model: String,
+    /// CAN interface name.
+    pub interface: String,
+    /// CAN id, 0–127.
+    pub can_id: u8,
+    /// Axis direction, +1 or −1 (default: the variant's).
+    pub direction: i8,
+    /// Motor-side position gain for controllers that output a desired position.
+    pub kp: f64,
+    /// Motor-side velocity gain for controllers that output a desired velocity.
+    pub kd: f64,
+}
+
+/// `[loop]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LoopConfig {
+    /// Control rate, Hz.
+    pub rate_hz: f64,
+}
+
+impl LoopConfig {
+    /// The control period, s.
+    pub fn period_s(&self) -> f64 {
+        1.0 / self.rate_hz
+    }
+}
+
+/// `[safety]`: the envelope the runtime enforces.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SafetyLimits {
+    /// Trip above this |θ̇|, rad/s.
+    pub max_velocity_rad_s: f64,
+    /// Trip above this |θ| (multi-turn), rad.
+    pub max_position_rad: f64,
+    /// Trip after this many consecutive missed replies.
+    pub max_missed_replies: u32,
+    /// How long to wait for a reply, s.
+    pub reply_timeout_s: f64,
+    /// Trip after this many consecutive deadline overruns.
+    pub max_overruns: u32,
+    /// kd of the damping stop after a trip.
+    pub stop_damping_kd: f64,
+    /// Duration of the damping stop, s.
+    pub stop_damping_s: f64,
+}
+
+/// `[sim]`: the simulated motor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SimMotorConfig {
+    /// Integrator of the simulated plant.
+    pub integrator: Integrator,
+    /// Integrator substeps per loop period.
+    pub substeps: u32,
+    /// Quantise replies like the CAN encoding.
+    pub quantize: bool,
+    /// Reply delay, loop periods.
+    pub reply_delay_ticks: u32,
+    /// Initial state of the simulated pendulum.
+    pub x0: State,
+}
+
+/// `[recording]`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RecordingConfig {
+    /// Directory for recordings.
+    pub directory: PathBuf,
+}
+
+/// A validated bench profile.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Profile {
+    /// Profile name.
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    /// The pendulum model (controllers' model; the simulated plant by default).
+    pub pendulum: PendulumParams,
+    /// The inertia as written (None = m·l²).
+    pub inertia_given_kgm2: Option<f64>,
+    /// Motor.
+    pub motor: MotorConfig,
+    /// Loop.
+    #[serde(rename = "loop")]
+    pub loop_: LoopConfig,
+    /// Safety envelope.
+    pub safety: SafetyLimits,
+    /// Simulated motor.
+    pub sim: SimMotorConfig,
+    /// Recording.
+    pub recording: RecordingConfig,
+    /// Where it was loaded from (not part of the hash).
+    #[serde(skip)]
+    pub source: String,
+    /// Overrides applied (not part of the hash; their effect is).
+    #[serde(skip)]
+    pub overrides: Vec<String>,
+}
+
+struct Ctx<'a> {
+    src: &'a SourceText,
+    overridden: HashMap<String, String>,
+}
+
+impl Locator for Ctx<'_> {
+    fn locate(&self, field: &str, span: &std::ops::Range<usize>) -> String {
+        match self.overridden.get(field) {
+            Some(text) => format!("--set {text}"),
+            None => self.src.locate(span),
+        }
+    }
+    fn file(&self) -> &str {
+        &self.src.name
+    }
+}
+
+impl Profile {
+    /// Load a profile file and apply overrides.
+    pub fn load(path: &Path, overrides: &[Override]) -> Result<Self, ConfigError> {
+        Self::from_source(&SourceText::read(path)?, overrides)
+    }
+
+    /// The built-in simulation profile with overrides.
+    pub fn builtin_sim(overrides: &[Override]) -> Result<Self, ConfigError> {
+        Self::from_source(&SourceText::inline("<built-in profiles/sim.toml>", BUILTIN_SIM_PROFILE), overrides)
+    }
+
+    /// Load `path`, or the built-in sim profile when `None`.
+    pub fn load_or_builtin(path: Option<&Path>, overrides: &[Override]) -> Result<Self, ConfigError> {
+        match path {
+            Some(p) => Self::load(p, overrides),
+            None => Self::builtin_sim(overrides),
+        }
+    }
+
+    /// Parse, merge overrides, validate.
+    pub fn from_source(src: &SourceText, overrides: &[Override]) -> Result<Self, ConfigError> {
+        let mut raw: RawProfile = src.parse()?;
+        let mut overridden = HashMap::new();
+        for o in overrides {
+            for field in raw.merge(o.to_patch()?) {
+                overridden.insert(field, o.text.clone());
+            }
+        }
+        let ctx = Ctx { src, overridden };
+        let mut profile = validate(&ctx, &raw)?;
+        profile.source = src.name.clone();
+        profile.overrides = overrides.iter().map(|o| o.text.clone()).collect();
+        Ok(profile)
+    }
+
+    /// Stable content hash (SHA-256 of the canonical JSON of the validated values, 16 hex
+    /// digits): independent of comments, key order and formatting, changed by any override.
+    pub fn hash(&self) -> String {
+        let canonical = serde_json::to_string(self).unwrap_or_default();
+        let digest = Sha256::digest(canonical.as_bytes());
+        digest.iter().take(8).map(|b| format!("{b:02x}")).collect()
+    }
+
+    /// The motor variant's spec.
+    pub fn motor_spec(&self) -> Option<&'static MotorSpec> {
+        MotorSpec::by_name(&self.motor.model)
+    }
+}
+
+fn validate(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<Profile, ConfigError> {
+    let motor_spec = validate_model(ctx, raw)?;
+    let (pendulum, inertia_given_kgm2) = validate_pendulum(ctx, raw, motor_spec)?;
+    Ok(Profile {
+        name: raw.name.as_ref().map_or_else(|| "unnamed".to_string(), |n| n.get_ref().clone()),
+        description: raw.description.as_ref().map_or_else(String::new, |d| d.get_ref().clone()),
+        pendulum,
+        inertia_given_kgm2,
+        motor: validate_motor(ctx, raw, motor_spec)?,
+        loop_: validate_loop(ctx, raw, motor_spec)?,
+        safety: validate_safety(ctx, raw, motor_spec)?,
+        sim: validate_sim(ctx, raw)?,
+        recording: RecordingConfig {
+            directory: raw.recording.directory.as_ref().map_or_else(|| "recordings".into(), |d| d.get_ref().into()),
+        },
+        source: String::new(),
+        overrides: Vec::new(),
+    })
+}
+
+fn validate_model(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<&'static MotorSpec, ConfigError> {
+    let model = required(ctx, "motor.model", &raw.motor.model, "a motor variant, e.g. \"ak80-6-v1p1\"")?;
+    MotorSpec::by_name(model.get_ref()).ok_or_else(|| {
+        let names = MotorSpec::all().iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ");
+        invalid(ctx, "motor.model", model, format!("is not a known motor (accepted: {names})"))
+    })
+}
+
+const OPEN: bool = true;
+const CLOSED: bool = false;
+
+fn validate_pendulum(
+    ctx: &Ctx<'_>,
+    raw: &RawProfile,
+    spec: &MotorSpec,
+) -> Result<(PendulumParams, Option<f64>), ConfigError> {
+    let p = &raw.pendulum;
+    let num = |field: &str, f: &Option<Field<f64>>, lo: (f64, bool), hi: (f64, bool), unit: &str| {
+        let name = format!("pendulum.{field}");
+        number(ctx, &name, required(ctx, &name, f, unit)?, lo, hi, unit)
+    };
+    let mass = num("mass_kg", &p.mass_kg, (0.0, OPEN), (100.0, CLOSED), "kg")?;
+    let length = num("length_m", &p.length_m, (0.0, OPEN), (10.0, CLOSED), "m")?;
+    let damping = num("damping_nms", &p.damping_nms, (0.0, CLOSED), (100.0, CLOSED), "N·m·s/rad")?;
+    let coulomb = num("coulomb_nm", &p.coulomb_nm, (0.0, CLOSED), (100.0, CLOSED), "N·m")?;
+    let gravity = num("gravity_m_s2", &p.gravity_m_s2, (0.0, OPEN), (100.0, CLOSED), "m/s²")?;
+    let limit_field = required(ctx, "pendulum.torque_limit_nm", &p.torque_limit_nm, "N·m")?;
+    let limit = number(ctx, "pendulum.torque_limit_nm", limit_field, (0.0, OPEN), (f64::MAX, CLOSED), "N·m")?;
+    if limit > spec.t_max_nm {
+        return Err(invalid(
+            ctx,
+            "pendulum.torque_limit_nm",
+            limit_field,
+            format!("is above the {} peak of {} N·m (accepted: 0 < x ≤ {})", spec.name, spec.t_max_nm, spec.t_max_nm),
+        ));
+    }
+    let inertia = match &p.inertia_kgm2 {
+        Some(f) => Some(number(ctx, "pendulum.inertia_kgm2", f, (0.0, OPEN), (100.0, CLOSED), "kg·m²")?),
+        None => None,
+    };
+    Ok((PendulumParams::new(mass, length, damping, coulomb, gravity, inertia, limit), inertia))
+}
+
+fn validate_motor(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<MotorConfig, ConfigError> {
+    let m = &raw.motor;
+    let backend = match &m.backend {
+        None => MotorBackend::Sim,
+        Some(f) => match f.get_ref().as_str() {
+            "sim" => MotorBackend::Sim,
+            "can" => MotorBackend::Can,
+            _ => return Err(invalid(ctx, "motor.backend", f, "is not a backend (accepted: \"sim\", \"can\")".into())),
+        },
+    };
+    let can_id = m.can_id.as_ref().map_or(Ok(1), |f| integer(ctx, "motor.can_id", f, 0, 127, ""))?;
+    let direction = match &m.direction {
+        None => spec.axis_direction as i8,
+        Some(f) if *f.get_ref() == 1 || *f.get_ref() == -1 => *f.get_ref() as i8,
+        Some(f) => return Err(invalid(ctx, "motor.direction", f, "is not an axis direction (accepted: 1 or -1)".into())),
+    };
+    let gain = |field: &str, f: &Option<Field<f64>>, max: f64| {
+        f.as_ref().map_or(Ok(0.0), |f| number(ctx, field, f, (0.0, CLOSED), (max, CLOSED), ""))
+    };
+    Ok(MotorConfig {
+        backend,
+        model: spec.name.clone(),
+        interface: m.interface.as_ref().map_or_else(|| "can0".into(), |f| f.get_ref().clone()),
+        can_id: can_id as u8,
+        direction,
+        kp: gain("motor.kp", &m.kp, spec.kp_max)?,
+        kd: gain("motor.kd", &m.kd, spec.kd_max)?,
+    })
+}
+
+fn validate_loop(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<LoopConfig, ConfigError> {
+    let max_hz = spec.max_exchange_rate_hz();
+    let rate_hz = match &raw.loop_.rate_hz {
+        None => 200.0,
+        Some(f) => {
+            let v = *f.get_ref();
+            if !(v.is_finite() && (1.0..=max_hz).contains(&v)) {
+                let why = format!(
+                    "is above what one {} can exchange on a 1 Mbit/s bus or below 1 Hz (accepted: 1 ≤ x ≤ {max_hz:.0} Hz)",
+                    spec.name
+                );
+                return Err(invalid(ctx, "loop.rate_hz", f, why));
+            }
+            v
+        }
+    };
+    Ok(LoopConfig { rate_hz })
+}
+
+fn validate_safety(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<SafetyLimits, ConfigError> {
+    let s = &raw.safety;
+    let num = |field: &str, f: &Option<Field<f64>>, default: f64, lo: (f64, bool), hi: f64, unit: &str| {
+        f.as_ref().map_or(Ok(default), |f| number(ctx, &format!("safety.{field}"), f, lo, (hi, CLOSED), unit))
+    };
+    let int = |field: &str, f: &Option<Field<i64>>, default: i64, hi: i64| {
+        f.as_ref().map_or(Ok(default), |f| integer(ctx, &format!("safety.{field}"), f, 1, hi, ""))
+    };
+    Ok(SafetyLimits {
+        max_velocity_rad_s: num("max_velocity_rad_s", &s.max_velocity_rad_s, 20.0, (0.0, OPEN), spec.v_max_rad_s, "rad/s")?,
+        max_position_rad: num("max_position_rad", &s.max_position_rad, 4.0 * std::f64::consts::PI, (0.0, OPEN), 1000.0, "rad")?,
+        max_missed_replies: int("max_missed_replies", &s.max_missed_replies, 5, 1000)? as u32,
+        reply_timeout_s: num("reply_timeout_ms", &s.reply_timeout_ms, 2.0, (0.1, CLOSED), 1000.0, "ms")? / 1000.0,
+        max_overruns: int("max_overruns", &s.max_overruns, 20, 100_000)? as u32,
+        stop_damping_kd: num("stop_damping_kd", &s.stop_damping_kd, 0.5, (0.0, CLOSED), spec.kd_max, "N·m·s/rad")?,
+        stop_damping_s: num("stop_damping_s", &s.stop_damping_s, 1.0, (0.0, CLOSED), 10.0, "s")?,
+    })
+}
+
+fn validate_sim(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<SimMotorConfig, ConfigError> {
+    let s = &raw.sim;
+    let integrator = match &s.integrator {
+        None => Integrator::Rk4,
+        Some(f) => f.get_ref().parse().map_err(|e: String| invalid(ctx, "sim.integrator", f, e))?,
+    };
+    let state = |field: &str, f: &Option<Field<f64>>, hi: f64, unit: &str| {
+        f.as_ref().map_or(Ok(0.0), |f| number(ctx, &format!("sim.{field}"), f, (-hi, CLOSED), (hi, CLOSED), unit))
+    };
+    Ok(SimMotorConfig {
+        integrator,
+        substeps: s.substeps.as_ref().map_or(Ok(1), |f| integer(ctx, "sim.substeps", f, 1, 1000, ""))? as u32,
+        quantize: s.quantize.as_ref().is_some_and(|f| *f.get_ref()),
+        reply_delay_ticks: s.reply_delay_ticks.as_ref().map_or(Ok(0), |f| integer(ctx, "sim.reply_delay_ticks", f, 0, 100, "ticks"))?
+            as u32,
+        x0: State::new(state("theta0_rad", &s.theta0_rad, 100.0, "rad")?, state("omega0_rad_s", &s.omega0_rad_s, 100.0, "rad/s")?),
+    })
+}

@@ -1,0 +1,173 @@
+//! Raw, span-carrying serde shapes of the profile file. Every value is optional here so that
+//! the same types hold a file and a `--set` patch; the validator reports missing fields.
+
+use serde::Deserialize;
+
+/// A value with its byte span in the source text.
+pub type Field<T> = toml::Spanned<T>;
+
+macro_rules! raw_section {
+    ($(#[$doc:meta])* $name:ident { $($(#[$fdoc:meta])* $field:ident : $ty:ty),* $(,)? }) => {
+        $(#[$doc])*
+        #[derive(Debug, Default, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct $name {
+            $($(#[$fdoc])* #[serde(default)] pub $field: Option<Field<$ty>>,)*
+        }
+        impl $name {
+            /// Overwrite every field that `other` sets; returns the names that were set.
+            pub fn merge(&mut self, other: $name) -> Vec<&'static str> {
+                let mut set = Vec::new();
+                $(if other.$field.is_some() { self.$field = other.$field; set.push(stringify!($field)); })*
+                set
+            }
+        }
+    };
+}
+
+raw_section!(
+    /// `[pendulum]`: the plant model (the interface scripts rely on).
+    RawPendulum {
+        /// kg
+        mass_kg: f64,
+        /// m
+        length_m: f64,
+        /// N·m·s/rad
+        damping_nms: f64,
+        /// N·m
+        coulomb_nm: f64,
+        /// m/s²
+        gravity_m_s2: f64,
+        /// N·m
+        torque_limit_nm: f64,
+        /// kg·m² (absent = m·l²)
+        inertia_kgm2: f64,
+    }
+);
+
+raw_section!(
+    /// `[motor]`: which actuator and how it is reached.
+    RawMotor {
+        /// "sim" or "can"
+        backend: String,
+        /// motor variant name from `hardware/motors/`
+        model: String,
+        /// CAN interface, e.g. "can0"
+        interface: String,
+        /// CAN id of the motor
+        can_id: i64,
+        /// axis direction override (+1/−1)
+        direction: i64,
+        /// motor-side position gain used by trajectory followers
+        kp: f64,
+        /// motor-side velocity gain used by trajectory followers
+        kd: f64,
+    }
+);
+
+raw_section!(
+    /// `[loop]`: the control loop.
+    RawLoop {
+        /// Hz
+        rate_hz: f64,
+    }
+);
+
+raw_section!(
+    /// `[safety]`: the envelope.
+    RawSafety {
+        /// rad/s
+        max_velocity_rad_s: f64,
+        /// rad
+        max_position_rad: f64,
+        /// count
+        max_missed_replies: i64,
+        /// ms
+        reply_timeout_ms: f64,
+        /// count of consecutive deadline overruns
+        max_overruns: i64,
+        /// kd of the damping stop
+        stop_damping_kd: f64,
+        /// s of the damping stop
+        stop_damping_s: f64,
+    }
+);
+
+raw_section!(
+    /// `[sim]`: the simulated motor.
+    RawSim {
+        /// "rk4" or "euler"
+        integrator: String,
+        /// integrator substeps per loop period
+        substeps: i64,
+        /// quantise replies like the CAN encoding
+        quantize: bool,
+        /// reply delay in loop periods
+        reply_delay_ticks: i64,
+        /// initial angle, rad
+        theta0_rad: f64,
+        /// initial velocity, rad/s
+        omega0_rad_s: f64,
+    }
+);
+
+raw_section!(
+    /// `[recording]`.
+    RawRecording {
+        /// where recordings go (relative to the working directory)
+        directory: String,
+    }
+);
+
+/// The whole profile file.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawProfile {
+    /// Profile name.
+    #[serde(default)]
+    pub name: Option<Field<String>>,
+    /// One-line description.
+    #[serde(default)]
+    pub description: Option<Field<String>>,
+    /// `[pendulum]`
+    #[serde(default)]
+    pub pendulum: RawPendulum,
+    /// `[motor]`
+    #[serde(default)]
+    pub motor: RawMotor,
+    /// `[loop]`
+    #[serde(default, rename = "loop")]
+    pub loop_: RawLoop,
+    /// `[safety]`
+    #[serde(default)]
+    pub safety: RawSafety,
+    /// `[sim]`
+    #[serde(default)]
+    pub sim: RawSim,
+    /// `[recording]`
+    #[serde(default)]
+    pub recording: RawRecording,
+}
+
+impl RawProfile {
+    /// Merge a patch; returns the dotted names of the fields it set.
+    pub fn merge(&mut self, other: RawProfile) -> Vec<String> {
+        let mut set: Vec<String> = Vec::new();
+        if other.name.is_some() {
+            self.name = other.name;
+            set.push("name".into());
+        }
+        if other.description.is_some() {
+            self.description = other.description;
+            set.push("description".into());
+        }
+        let mut add = |section: &str, names: Vec<&'static str>| set.extend(names.into_iter().map(|n| format!("{section}.{n}")));
+        add("pendulum", self.pendulum.merge(other.pendulum));
+        add("motor", self.motor.merge(other.motor));
+        add("loop", self.loop_.merge(other.loop_));
+        add("safety", self.safety.merge(other.safety));
+        add("sim", self.sim.merge(other.sim));
+        add("recording", self.recording.merge(other.recording));
+        set
+    }
+}

@@ -1,0 +1,180 @@
+//! From a preset (file or name) and a profile to a ready controller.
+//!
+//! Name lookup: a value containing `/` or ending in `.toml` is a path; otherwise it is a
+//! preset name searched as `<dir>/<name>.toml` in `./controllers`, `$PENDULUM_HOME/controllers`
+//! and the source tree's `controllers/`. The built-in `none` is the zero-torque controller.
+//! The controller's model is the profile's `[pendulum]`, with the preset's torque limit if
+//! it is lower. The goal is set to the upright [π, 0].
+
+use super::combined::Combined;
+use super::energy_shaping::EnergyShaping;
+use super::energy_shaping_lqr::EnergyShapingLqr;
+use super::gravity_compensation::GravityCompensation;
+use super::lqr::Lqr;
+use super::open_loop::OpenLoop;
+use super::open_loop_lqr::OpenLoopLqr;
+use super::pid::Pid;
+use super::riccati::RiccatiError;
+use super::traits::{Controller, ZeroTorque};
+use super::tvlqr::Tvlqr;
+use crate::config::preset::{Preset, PresetSpec};
+use crate::config::{ConfigError, Profile};
+use crate::plant::{PendulumParams, State};
+use crate::traj::{TrajError, Trajectory, read_csv};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use thiserror::Error;
+
+/// Why a controller could not be built.
+#[derive(Debug, Error)]
+pub enum BuildError {
+    /// No preset with that name.
+    #[error("no controller preset '{name}' (searched {searched}; available: {available})")]
+    NotFound {
+        /// Requested name.
+        name: String,
+        /// Directories searched.
+        searched: String,
+        /// Names found.
+        available: String,
+    },
+    /// The preset file is invalid.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// Its trajectory file is invalid.
+    #[error("preset '{preset}': {source}")]
+    Trajectory {
+        /// Preset name.
+        preset: String,
+        /// The trajectory error (with file and line).
+        source: TrajError,
+    },
+    /// The LQR problem has no solution.
+    #[error("preset '{preset}': {source}")]
+    Riccati {
+        /// Preset name.
+        preset: String,
+        /// Why.
+        source: RiccatiError,
+    },
+    /// The preset's torque limit exceeds the profile's.
+    #[error("{path}: 'torque_limit_nm' = {value} is above the profile's limit (accepted: 0 < x ≤ {limit} N·m)")]
+    TorqueLimit {
+        /// Preset file.
+        path: String,
+        /// Preset value.
+        value: f64,
+        /// Profile limit.
+        limit: f64,
+    },
+    /// Combined presets nested too deeply (or a cycle).
+    #[error("preset '{0}': combined presets nest deeper than 4 levels (a cycle?)")]
+    TooDeep(String),
+}
+
+/// The directories searched for preset names, in order.
+pub fn preset_dirs() -> Vec<PathBuf> {
+    let mut dirs = vec![PathBuf::from("controllers")];
+    if let Ok(home) = std::env::var("PENDULUM_HOME") {
+        dirs.push(Path::new(&home).join("controllers"));
+    }
+    dirs.push(Path::new(env!("CARGO_MANIFEST_DIR")).join("controllers"));
+    dirs
+}
+
+/// All preset files found in the search directories (first occurrence of a name wins).
+pub fn list_presets() -> Vec<PathBuf> {
+    let mut seen = std::collections::BTreeMap::new();
+    for dir in preset_dirs() {
+        let Ok(entries) = std::fs::read_dir(&dir) else { continue };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.extension().is_some_and(|x| x == "toml") {
+                if let Some(stem) = p.file_stem().map(|s| s.to_string_lossy().into_owned()) {
+                    seen.entry(stem).or_insert(p);
+                }
+            }
+        }
+    }
+    seen.into_values().collect()
+}
+
+/// Find a preset by name or path (`relative_to`: directory of a referring preset).
+pub fn resolve_preset(name_or_path: &str, relative_to: Option<&Path>) -> Result<PathBuf, BuildError> {
+    if name_or_path.contains('/') || name_or_path.ends_with(".toml") {
+        let p = Path::new(name_or_path);
+        return Ok(match relative_to {
+            Some(dir) if p.is_relative() => dir.join(p),
+            _ => p.to_path_buf(),
+        });
+    }
+    let mut dirs: Vec<PathBuf> = relative_to.map(Path::to_path_buf).into_iter().collect();
+    dirs.extend(preset_dirs());
+    for d in &dirs {
+        let candidate = d.join(format!("{name_or_path}.toml"));
+        if candidate.is_file() {
+            return Ok(candidate);
+        }
+    }
+    let available = list_presets().iter().filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned())).collect::<Vec<_>>();
+    Err(BuildError::NotFound {
+        name: name_or_path.into(),
+        searched: dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>().join(", "),
+        available: format!("none, {}", available.join(", ")),
+    })
+}
+
+/// Build the controller named `name_or_path` (`none` = zero torque) for `profile`.
+pub fn build_controller(name_or_path: &str, profile: &Profile) -> Result<(Box<dyn Controller>, Option<Preset>), BuildError> {
+    if name_or_path == "none" {
+        return Ok((Box::new(ZeroTorque), None));
+    }
+    let path = resolve_preset(name_or_path, None)?;
+    let preset = Preset::load(&path)?;
+    let c = build_from_preset(&preset, &profile.pendulum, 0)?;
+    Ok((c, Some(preset)))
+}
+
+fn load_traj(preset: &Preset, path: &Path) -> Result<Arc<Trajectory>, BuildError> {
+    read_csv(path).map(Arc::new).map_err(|source| BuildError::Trajectory { preset: preset.name.clone(), source })
+}
+
+/// Build a controller from a validated preset with the model `model`.
+pub fn build_from_preset(preset: &Preset, model: &PendulumParams, depth: u32) -> Result<Box<dyn Controller>, BuildError> {
+    if depth > 4 {
+        return Err(BuildError::TooDeep(preset.name.clone()));
+    }
+    let mut p = *model;
+    if let Some(tl) = preset.torque_limit_nm {
+        if tl > model.torque_limit_nm {
+            return Err(BuildError::TorqueLimit { path: preset.path.display().to_string(), value: tl, limit: model.torque_limit_nm });
+        }
+        p.torque_limit_nm = tl;
+    }
+    let riccati = |source| BuildError::Riccati { preset: preset.name.clone(), source };
+    let mut c: Box<dyn Controller> = match &preset.spec {
+        PresetSpec::OpenLoop { trajectory, playback } => Box::new(OpenLoop::new(load_traj(preset, trajectory)?, *playback)),
+        PresetSpec::Pid { trajectory, playback, gains } => Box::new(Pid::new(load_traj(preset, trajectory)?, *playback, *gains)),
+        PresetSpec::Tvlqr { trajectory, weights } => Box::new(Tvlqr::new(p, load_traj(preset, trajectory)?, *weights).map_err(riccati)?),
+        PresetSpec::GravityCompensation => Box::new(GravityCompensation::new(&p)),
+        PresetSpec::EnergyShaping { k } => Box::new(EnergyShaping::new(p, *k)),
+        PresetSpec::Lqr { weights } => Box::new(Lqr::new(p, *weights).map_err(riccati)?),
+        PresetSpec::EnergyShapingLqr { k, lqr } => {
+            Box::new(EnergyShapingLqr::new(EnergyShaping::new(p, *k), Lqr::new(p, *lqr).map_err(riccati)?))
+        }
+        PresetSpec::OpenLoopLqr { trajectory, playback, lqr } => Box::new(OpenLoopLqr::new(
+            OpenLoop::new(load_traj(preset, trajectory)?, *playback),
+            Lqr::new(p, *lqr).map_err(riccati)?,
+        )),
+        PresetSpec::Combined { first, second, to_b, to_a, compute_both } => {
+            let dir = preset.path.parent();
+            let sub = |name: &str| -> Result<Box<dyn Controller>, BuildError> {
+                let sp = Preset::load(&resolve_preset(name, dir)?)?;
+                build_from_preset(&sp, &p, depth + 1)
+            };
+            Box::new(Combined::new(sub(first)?, sub(second)?, *to_b, *to_a, *compute_both))
+        }
+    };
+    c.set_goal(&State::UPRIGHT);
+    Ok(c)
+}
