@@ -40,9 +40,9 @@ pub fn number(
     if ok {
         return Ok(v);
     }
-    let range = format!("{lo} {} x {} {hi}", if lo_open { "<" } else { "≤" }, if hi_open { "<" } else { "≤" });
+    let range = format!("{lo} {} x {} {hi}{}", if lo_open { "<" } else { "≤" }, if hi_open { "<" } else { "≤" }, with_unit(unit));
     let what = if v.is_finite() { "is out of range" } else { "is not a finite number" };
-    Err(invalid(loc, field, f, format!("{what} (accepted: {range} {unit})")))
+    Err(invalid(loc, field, f, format!("{what} (accepted: {range})")))
 }
 
 /// An integer in `[lo, hi]`.
@@ -51,6 +51,10 @@ pub fn integer(loc: &dyn Locator, field: &str, f: &Field<i64>, lo: i64, hi: i64,
     if (lo..=hi).contains(&v) {
         Ok(v)
     } else {
-        Err(invalid(loc, field, f, format!("is out of range (accepted: {lo} ≤ x ≤ {hi} {unit})")))
+        Err(invalid(loc, field, f, format!("is out of range (accepted: {lo} ≤ x ≤ {hi}{})", with_unit(unit))))
     }
+}
+
+fn with_unit(unit: &str) -> String {
+    if unit.is_empty() { String::new() } else { format!(" {unit}") }
 }

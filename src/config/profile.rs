@@ -272,7 +272,7 @@ fn validate_motor(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<M
     };
     let can_id = m.can_id.as_ref().map_or(Ok(1), |f| integer(ctx, "motor.can_id", f, 0, 127, ""))?;
     let direction = match &m.direction {
-        None => spec.axis_direction as i8,
+        None => spec.axis_direction,
         Some(f) if *f.get_ref() == 1 || *f.get_ref() == -1 => *f.get_ref() as i8,
         Some(f) => return Err(invalid(ctx, "motor.direction", f, "is not an axis direction (accepted: 1 or -1)".into())),
     };

@@ -1,0 +1,69 @@
+//! Arguments shared by subcommands: `--profile`, `--set`, and value parsers.
+
+use super::CliError;
+use crate::config::{Override, Profile};
+use crate::plant::State;
+use clap::Args;
+use std::path::PathBuf;
+
+/// `--profile FILE` and repeatable `--set section.key=VALUE`.
+#[derive(Debug, Clone, Default, Args)]
+pub struct ProfileArgs {
+    /// Bench profile (TOML). Default: the built-in simulation profile (profiles/sim.toml).
+    #[arg(long, value_name = "FILE")]
+    pub profile: Option<PathBuf>,
+    /// Override one profile field, validated like the file, e.g. --set pendulum.mass_kg=0.6755.
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl ProfileArgs {
+    /// Load and validate the profile with its overrides.
+    pub fn load(&self) -> Result<Profile, CliError> {
+        let overrides = self.set.iter().map(|s| s.parse::<Override>()).collect::<Result<Vec<_>, _>>().map_err(CliError::input)?;
+        Profile::load_or_builtin(self.profile.as_deref(), &overrides).map_err(CliError::input)
+    }
+}
+
+/// Parse `THETA,OMEGA` (rad, rad/s).
+pub fn parse_state(s: &str) -> Result<State, String> {
+    let bad = || format!("'{s}' is not THETA,OMEGA (two finite numbers in rad and rad/s, e.g. 0,0 or 3.1,0)");
+    let (a, b) = s.split_once(',').ok_or_else(bad)?;
+    let a: f64 = a.trim().parse().map_err(|_| bad())?;
+    let b: f64 = b.trim().parse().map_err(|_| bad())?;
+    if a.is_finite() && b.is_finite() && a.abs() <= 100.0 && b.abs() <= 100.0 {
+        Ok(State::new(a, b))
+    } else {
+        Err(format!("{} (accepted: |θ| ≤ 100 rad, |θ̇| ≤ 100 rad/s)", bad()))
+    }
+}
+
+/// Parse a positive, finite number of seconds.
+pub fn parse_seconds(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 1e6 => Ok(v),
+        _ => Err(format!("'{s}' is not a duration in seconds (accepted: 0 < x ≤ 1e6)")),
+    }
+}
+
+/// Write a JSON value to a file.
+pub fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(value).map_err(CliError::failed)?;
+    std::fs::write(path, text + "\n").map_err(|e| CliError::Failed(format!("{}: cannot write: {e}", path.display())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_states_and_durations() {
+        assert_eq!(parse_state("0.5, -1"), Ok(State::new(0.5, -1.0)));
+        assert!(parse_state("1").unwrap_err().contains("THETA,OMEGA"));
+        assert!(parse_state("nan,0").is_err());
+        assert!(parse_state("1e9,0").unwrap_err().contains("accepted"));
+        assert_eq!(parse_seconds("10"), Ok(10.0));
+        assert!(parse_seconds("-1").is_err());
+        assert!(parse_seconds("0").is_err());
+    }
+}

@@ -1,0 +1,73 @@
+//! The real binary: help, `sim` outputs, and input errors with exit code 2.
+
+use std::process::{Command, Output};
+
+fn pendulum(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pendulum")).args(args).output().unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+#[test]
+fn help_lists_the_subcommands() {
+    let o = pendulum(&["--help"]);
+    assert!(o.status.success());
+    let t = text(&o);
+    for sub in ["sim", "controllers"] {
+        assert!(t.contains(sub), "{t}");
+    }
+}
+
+#[test]
+fn sim_writes_csv_and_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("run.csv");
+    let json = dir.path().join("run.json");
+    let o = pendulum(&[
+        "sim", "--controller", "gravity-compensation", "--x0", "1.0,0", "--tf", "10", "--dt", "0.01",
+        "--integrator", "rk4", "--out", csv.to_str().unwrap(), "--json", json.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(summary["samples"], 1001);
+    let fin = summary["final_state"].as_array().unwrap();
+    assert!((fin[0].as_f64().unwrap() - 1.0).abs() < 1e-6);
+    let mgl_sin = 0.57288 * 9.81 * 0.5 * 1.0f64.sin();
+    assert!((summary["max_abs_torque_nm"].as_f64().unwrap() - mgl_sin).abs() < 1e-6);
+    let body = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = body.lines();
+    assert_eq!(lines.next(), Some("time,pos,vel,torque"));
+    assert_eq!(lines.clone().count(), 1001);
+    assert!(lines.next().unwrap().starts_with("1.000000000000000021e-02,"), "first row is after the first step");
+    let traj = pendulum::traj::read_csv(&csv).unwrap();
+    assert_eq!(traj.len(), 1001);
+}
+
+#[test]
+fn bad_input_is_named_and_exits_2() {
+    for (args, needle) in [
+        (vec!["sim", "--set", "pendulum.mass_kg=-1"], "--set pendulum.mass_kg=-1: 'pendulum.mass_kg' = -1.0 is out of range"),
+        (vec!["sim", "--set", "pendulum.mass"], "expected section.key=VALUE"),
+        (vec!["sim", "--controller", "nope"], "no controller preset 'nope'"),
+        (vec!["sim", "--x0", "abc"], "is not THETA,OMEGA"),
+        (vec!["sim", "--dt", "0"], "is not a duration"),
+        (vec!["sim", "--integrator", "midpoint"], "unknown integrator 'midpoint'"),
+        (vec!["sim", "--profile", "/nonexistent.toml"], "/nonexistent.toml: cannot read"),
+    ] {
+        let o = pendulum(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        assert!(text(&o).contains(needle), "{args:?}: {}", text(&o));
+    }
+}
+
+#[test]
+fn controllers_lists_every_kind() {
+    let o = pendulum(&["controllers"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let t = text(&o);
+    for kind in ["open_loop", "pid", "tvlqr", "gravity_compensation", "energy_shaping", "lqr", "energy_shaping_lqr", "open_loop_lqr", "combined"] {
+        assert!(t.contains(kind), "{kind} missing:\n{t}");
+    }
+}

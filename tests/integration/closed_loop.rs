@@ -1,0 +1,100 @@
+//! Closed-loop behaviour of the controllers in the reference benchmark setup (spec §8.1:
+//! m 0.57288, l 0.5, b 0.10, τmax 2.5, dt 0.01, RK4) — the built-in sim profile.
+
+use pendulum::config::Profile;
+use pendulum::controllers::build_controller;
+use pendulum::plant::{State, wrap_pi};
+use pendulum::sim::{Integrator, NoHooks, SimResult, SimSpec, simulate};
+use pendulum::traj::read_csv;
+use std::f64::consts::PI;
+
+fn run(controller: &str, x0: State, tf: f64) -> SimResult {
+    let profile = Profile::builtin_sim(&[]).unwrap();
+    let (mut c, _) = build_controller(controller, &profile).unwrap();
+    let spec = SimSpec { t0_s: 0.0, tf_s: tf, dt_s: 0.01, integrator: Integrator::Rk4 };
+    simulate(&profile.pendulum, x0, &spec, c.as_mut(), &mut NoHooks).unwrap()
+}
+
+fn near_top(x: &State, pos: f64, vel: f64) -> bool {
+    wrap_pi(x.theta_rad - PI).abs() < pos && x.omega_rad_s.abs() < vel
+}
+
+#[test]
+fn energy_shaping_lqr_swings_up_and_stays() {
+    let r = run("energy-shaping-lqr", State::DOWN, 10.0);
+    let first = r.states.iter().position(|x| near_top(x, 0.1, 0.1)).expect("reaches the top");
+    let t_up = r.time_s[first];
+    assert!(t_up < 5.0, "swing-up at {t_up} s");
+    assert!(r.states[first..].iter().all(|x| near_top(x, 0.1, 0.1)), "stays within 0.1 rad / 0.1 rad/s until 10 s");
+    assert!(r.torque_nm.iter().all(|t| t.abs() <= 2.5 + 1e-12), "never commands beyond the limit");
+}
+
+#[test]
+fn lqr_holds_from_point_two_off_the_top() {
+    for sign in [-1.0, 1.0] {
+        let r = run("lqr", State::new(PI + sign * 0.2, 0.0), 5.0);
+        assert!(r.torque_nm.iter().all(|t| t.abs() <= 2.5));
+        let fin = r.final_state();
+        assert!(near_top(&fin, 1e-4, 1e-4), "{fin:?}");
+    }
+}
+
+#[test]
+fn tvlqr_tracks_the_reference_trajectories_and_holds() {
+    // The ddp trajectory was planned by Crocoddyl on a URDF whose joint inertia is 2·m·l²
+    // (spec §5.4), so it is not a solution of this plant: TVLQR deviates more but still arrives.
+    for (preset, file, tol) in [("tvlqr", "ilqr", 0.1), ("tvlqr-dircol", "direct_collocation", 0.1), ("tvlqr-ddp", "ddp", 0.6)] {
+        let traj = read_csv(crate::repo(&format!("data/reference/trajectories/{file}.csv"))).unwrap();
+        let tf = traj.end_time_s() + 5.0;
+        let r = run(preset, State::DOWN, tf);
+        let mut max_err: f64 = 0.0;
+        for (t, x) in r.time_s.iter().zip(&r.states) {
+            if *t <= traj.end_time_s() {
+                max_err = max_err.max(wrap_pi(x.theta_rad - traj.sample(*t).pos_rad).abs());
+            }
+        }
+        assert!(max_err < tol, "{preset}: max tracking error {max_err} rad");
+        let n = r.len();
+        let last_second = &r.states[n - 100..];
+        assert!(last_second.iter().all(|x| near_top(x, 0.01, 0.01)), "{preset} holds the top: {:?}", r.final_state());
+    }
+}
+
+#[test]
+fn gravity_compensation_keeps_a_released_pendulum_still() {
+    let r = run("gravity-compensation", State::new(1.0, 0.0), 5.0);
+    assert!(r.states.iter().all(|x| x.omega_rad_s.abs() < 0.01), "|θ̇| < 0.01 rad/s for 5 s");
+    assert!((r.final_state().theta_rad - 1.0).abs() < 1e-3);
+}
+
+#[test]
+fn pid_follows_the_trajectory() {
+    let traj = read_csv(crate::repo("data/reference/trajectories/ilqr.csv")).unwrap();
+    let r = run("pid", State::DOWN, traj.end_time_s());
+    let mut max_err: f64 = 0.0;
+    for (t, x) in r.time_s.iter().zip(&r.states) {
+        max_err = max_err.max(wrap_pi(x.theta_rad - traj.sample(*t).pos_rad).abs());
+    }
+    assert!(max_err < 0.1, "max tracking error {max_err} rad");
+    // without feedback (open loop) the same trajectory drifts further
+    let open = run("open-loop", State::DOWN, traj.end_time_s());
+    assert!(open.final_state().theta_rad > 3.0, "the nominal torques alone reach the top region");
+}
+
+#[test]
+fn combined_switches_to_lqr_and_holds() {
+    let r = run("tvlqr-lqr", State::DOWN, 15.0);
+    assert!(near_top(&r.final_state(), 1e-3, 1e-3), "{:?}", r.final_state());
+}
+
+#[test]
+fn dfki_bench_profile_cannot_swing_up_in_simulation() {
+    // b 0.35 with a 1.0 N·m limit: the viscous loss exceeds the available torque (docs/controllers.md)
+    let profile = Profile::load(&crate::repo("profiles/dfki-bench.toml"), &[]).unwrap();
+    let (mut c, _) = build_controller("energy-shaping-lqr", &profile).unwrap();
+    let spec = SimSpec { t0_s: 0.0, tf_s: 20.0, dt_s: 0.005, integrator: Integrator::Rk4 };
+    let r = simulate(&profile.pendulum, State::DOWN, &spec, c.as_mut(), &mut NoHooks).unwrap();
+    assert!(!r.states.iter().any(|x| near_top(x, 0.1, 0.1)));
+    let max_angle = r.states.iter().map(|x| wrap_pi(x.theta_rad).abs()).fold(0.0, f64::max);
+    assert!(max_angle < 2.5, "stalls well below the top: {max_angle} rad");
+}

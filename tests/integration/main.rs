@@ -1,0 +1,14 @@
+//! The one integration-test binary (one link for all integration tests).
+
+#![allow(clippy::unwrap_used, missing_docs)]
+
+mod cli;
+mod closed_loop;
+mod fixtures;
+mod golden;
+mod profiles;
+
+/// Path inside the repository.
+pub fn repo(path: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
