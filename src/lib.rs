@@ -11,5 +11,6 @@ pub mod config;
 pub mod controllers;
 pub mod hardware;
 pub mod plant;
+pub mod runtime;
 pub mod sim;
 pub mod traj;
