@@ -20,7 +20,8 @@ pub struct ProfileArgs {
 impl ProfileArgs {
     /// Load and validate the profile with its overrides.
     pub fn load(&self) -> Result<Profile, CliError> {
-        let overrides = self.set.iter().map(|s| s.parse::<Override>()).collect::<Result<Vec<_>, _>>().map_err(CliError::input)?;
+        let overrides =
+            self.set.iter().map(|s| s.parse::<Override>()).collect::<Result<Vec<_>, _>>().map_err(CliError::input)?;
         Profile::load_or_builtin(self.profile.as_deref(), &overrides).map_err(CliError::input)
     }
 }

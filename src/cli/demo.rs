@@ -25,16 +25,26 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode, CliError> {
     let r = simulate(&profile.pendulum, State::DOWN, &spec, c.as_mut(), &mut NoHooks).map_err(CliError::failed)?;
     println!("pendulum — headless demo on profile '{}' (hash {})", profile.name, profile.hash());
     println!("energy shaping + LQR from [0, 0], {} steps of {:.4} s (RK4):", r.len(), spec.dt_s);
-    let up = r.states.iter().position(|x| wrap_pi(x.theta_rad - std::f64::consts::PI).abs() < 0.1 && x.omega_rad_s.abs() < 0.1);
+    let up = r
+        .states
+        .iter()
+        .position(|x| wrap_pi(x.theta_rad - std::f64::consts::PI).abs() < 0.1 && x.omega_rad_s.abs() < 0.1);
     for k in (0..r.len()).step_by((r.len() / 10).max(1)) {
         let x = r.states[k];
         let bar = "#".repeat(((wrap_pi(x.theta_rad).abs() / std::f64::consts::PI) * 40.0) as usize);
-        println!("  t {:5.2} s  θ {:7.3} rad  E {:6.3} J  |{bar:<40}|", r.time_s[k], x.theta_rad, total_energy_j(&profile.pendulum, &x));
+        println!(
+            "  t {:5.2} s  θ {:7.3} rad  E {:6.3} J  |{bar:<40}|",
+            r.time_s[k],
+            x.theta_rad,
+            total_energy_j(&profile.pendulum, &x)
+        );
     }
     match up {
         Some(k) => println!("reached the top (|Δθ| < 0.1 rad, |θ̇| < 0.1 rad/s) at t = {:.2} s", r.time_s[k]),
         None => println!("did not reach the top"),
     }
-    println!("try: pendulum sim --controller tvlqr --tf 10 --out run.csv   |   pendulum controllers   |   pendulum --help");
+    println!(
+        "try: pendulum sim --controller tvlqr --tf 10 --out run.csv   |   pendulum controllers   |   pendulum --help"
+    );
     Ok(ExitCode::SUCCESS)
 }

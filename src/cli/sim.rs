@@ -50,7 +50,8 @@ pub fn run(a: &SimArgs) -> Result<ExitCode, CliError> {
     let profile = a.profile.load()?;
     let (mut controller, _) = build_controller(&a.controller, &profile).map_err(CliError::input)?;
     let x0 = a.x0.unwrap_or(profile.sim.x0);
-    let spec = SimSpec { t0_s: 0.0, tf_s: a.tf, dt_s: a.dt, integrator: a.integrator.unwrap_or(profile.sim.integrator) };
+    let spec =
+        SimSpec { t0_s: 0.0, tf_s: a.tf, dt_s: a.dt, integrator: a.integrator.unwrap_or(profile.sim.integrator) };
     let result = simulate(&profile.pendulum, x0, &spec, controller.as_mut(), &mut NoHooks).map_err(CliError::failed)?;
     if let Some(path) = &a.out {
         write_csv(path, &to_trajectory(&result)?).map_err(CliError::failed)?;

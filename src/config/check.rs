@@ -22,8 +22,17 @@ pub fn invalid<T: std::fmt::Debug>(loc: &dyn Locator, field: &str, f: &Field<T>,
 }
 
 /// A required field.
-pub fn required<'a, T>(loc: &dyn Locator, field: &str, f: &'a Option<Field<T>>, hint: &str) -> Result<&'a Field<T>, ConfigError> {
-    f.as_ref().ok_or_else(|| ConfigError::Missing { path: loc.file().to_string(), field: field.to_string(), hint: hint.to_string() })
+pub fn required<'a, T>(
+    loc: &dyn Locator,
+    field: &str,
+    f: &'a Option<Field<T>>,
+    hint: &str,
+) -> Result<&'a Field<T>, ConfigError> {
+    f.as_ref().ok_or_else(|| ConfigError::Missing {
+        path: loc.file().to_string(),
+        field: field.to_string(),
+        hint: hint.to_string(),
+    })
 }
 
 /// A finite number in `[lo, hi]` (`lo_open`/`hi_open` make the ends exclusive), with unit.
@@ -40,13 +49,25 @@ pub fn number(
     if ok {
         return Ok(v);
     }
-    let range = format!("{lo} {} x {} {hi}{}", if lo_open { "<" } else { "≤" }, if hi_open { "<" } else { "≤" }, with_unit(unit));
+    let range = format!(
+        "{lo} {} x {} {hi}{}",
+        if lo_open { "<" } else { "≤" },
+        if hi_open { "<" } else { "≤" },
+        with_unit(unit)
+    );
     let what = if v.is_finite() { "is out of range" } else { "is not a finite number" };
     Err(invalid(loc, field, f, format!("{what} (accepted: {range})")))
 }
 
 /// An integer in `[lo, hi]`.
-pub fn integer(loc: &dyn Locator, field: &str, f: &Field<i64>, lo: i64, hi: i64, unit: &str) -> Result<i64, ConfigError> {
+pub fn integer(
+    loc: &dyn Locator,
+    field: &str,
+    f: &Field<i64>,
+    lo: i64,
+    hi: i64,
+    unit: &str,
+) -> Result<i64, ConfigError> {
     let v = *f.get_ref();
     if (lo..=hi).contains(&v) {
         Ok(v)

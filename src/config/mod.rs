@@ -15,6 +15,6 @@ pub mod source;
 pub use error::ConfigError;
 pub use overrides::Override;
 pub use profile::{
-    LoopConfig, MotorBackend, MotorConfig, Profile, RecordingConfig, SafetyLimits, SimMotorConfig, BUILTIN_SIM_PROFILE,
+    BUILTIN_SIM_PROFILE, LoopConfig, MotorBackend, MotorConfig, Profile, RecordingConfig, SafetyLimits, SimMotorConfig,
 };
 pub use source::SourceText;

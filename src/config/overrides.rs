@@ -50,11 +50,10 @@ impl Override {
         let header = if self.section.is_empty() { String::new() } else { format!("[{}]\n", self.section) };
         let doc = |v: &str| format!("{header}{} = {v}\n", self.key);
         let parsed = toml::from_str::<toml::Table>(&doc(&self.value));
-        let text = if parsed.is_ok() { doc(&self.value) } else { doc(&toml::Value::String(self.value.clone()).to_string()) };
-        toml::from_str::<RawProfile>(&text).map_err(|e| ConfigError::BadOverride {
-            text: self.text.clone(),
-            reason: e.message().trim().to_string(),
-        })
+        let text =
+            if parsed.is_ok() { doc(&self.value) } else { doc(&toml::Value::String(self.value.clone()).to_string()) };
+        toml::from_str::<RawProfile>(&text)
+            .map_err(|e| ConfigError::BadOverride { text: self.text.clone(), reason: e.message().trim().to_string() })
     }
 }
 

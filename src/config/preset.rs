@@ -198,7 +198,12 @@ impl Preset {
     pub fn from_source(src: &SourceText, path: &Path) -> Result<Self, ConfigError> {
         let raw: RawPreset = src.parse()?;
         let loc = Loc(src);
-        let kind_f = required(&loc, "kind", &raw.kind, "one of open_loop, pid, tvlqr, gravity_compensation, energy_shaping, lqr, energy_shaping_lqr, open_loop_lqr, combined")?;
+        let kind_f = required(
+            &loc,
+            "kind",
+            &raw.kind,
+            "one of open_loop, pid, tvlqr, gravity_compensation, energy_shaping, lqr, energy_shaping_lqr, open_loop_lqr, combined",
+        )?;
         let Some(&(_, kind, allowed)) = KINDS.iter().find(|k| k.0 == kind_f.get_ref()) else {
             let names = KINDS.iter().map(|k| k.0).collect::<Vec<_>>().join(", ");
             return Err(invalid(&loc, "kind", kind_f, format!("is not a controller kind (accepted: {names})")));
@@ -257,7 +262,9 @@ fn build_spec(loc: &Loc<'_>, raw: &RawPreset, kind: Kind, base: &Path) -> Result
         Ok(if p.is_absolute() { p.to_path_buf() } else { base.join(p) })
     };
     let playback = || -> Result<Playback, ConfigError> {
-        raw.playback.as_ref().map_or(Ok(Playback::Time), |f| f.get_ref().parse().map_err(|e: String| invalid(loc, "playback", f, e)))
+        raw.playback
+            .as_ref()
+            .map_or(Ok(Playback::Time), |f| f.get_ref().parse().map_err(|e: String| invalid(loc, "playback", f, e)))
     };
     Ok(match kind {
         Kind::OpenLoop => PresetSpec::OpenLoop { trajectory: traj()?, playback: playback()? },
@@ -270,8 +277,15 @@ fn build_spec(loc: &Loc<'_>, raw: &RawPreset, kind: Kind, base: &Path) -> Result
         Kind::GravityCompensation => PresetSpec::GravityCompensation,
         Kind::EnergyShaping => PresetSpec::EnergyShaping { k: gain(loc, "k", &raw.k, 1.0)? },
         Kind::Lqr => PresetSpec::Lqr { weights: lqr_weights(loc, raw, [10.0, 1.0], 1.0)? },
-        Kind::EnergyShapingLqr => PresetSpec::EnergyShapingLqr { k: gain(loc, "k", &raw.k, 1.0)?, lqr: lqr_weights(loc, raw, [10.0, 1.0], 1.0)? },
-        Kind::OpenLoopLqr => PresetSpec::OpenLoopLqr { trajectory: traj()?, playback: playback()?, lqr: lqr_weights(loc, raw, [10.0, 1.0], 1.0)? },
+        Kind::EnergyShapingLqr => PresetSpec::EnergyShapingLqr {
+            k: gain(loc, "k", &raw.k, 1.0)?,
+            lqr: lqr_weights(loc, raw, [10.0, 1.0], 1.0)?,
+        },
+        Kind::OpenLoopLqr => PresetSpec::OpenLoopLqr {
+            trajectory: traj()?,
+            playback: playback()?,
+            lqr: lqr_weights(loc, raw, [10.0, 1.0], 1.0)?,
+        },
         Kind::Combined => combined_spec(loc, raw)?,
     })
 }
@@ -285,7 +299,12 @@ fn diag(loc: &Loc<'_>, field: &str, f: &Field<[f64; 2]>) -> Result<[f64; 2], Con
     if d.iter().all(|v| v.is_finite() && *v >= 0.0) && d.iter().any(|v| *v > 0.0) {
         Ok(d)
     } else {
-        Err(invalid(loc, field, f, "must be two finite weights ≥ 0, not both 0 (accepted: [q1, q2], 0 ≤ qi < ∞)".into()))
+        Err(invalid(
+            loc,
+            field,
+            f,
+            "must be two finite weights ≥ 0, not both 0 (accepted: [q1, q2], 0 ≤ qi < ∞)".into(),
+        ))
     }
 }
 
@@ -309,16 +328,20 @@ fn condition(loc: &Loc<'_>, section: &str, c: &RawCondition) -> Result<Condition
     let field = format!("{section}.when");
     let when = required(loc, &field, &c.when, "\"near\", \"far\" or \"after\"")?;
     let tol = |name: &str, f: &Option<Field<f64>>, default: f64| {
-        f.as_ref().map_or(Ok(default), |f| number(loc, &format!("{section}.{name}"), f, (0.0, true), (100.0, false), ""))
+        f.as_ref()
+            .map_or(Ok(default), |f| number(loc, &format!("{section}.{name}"), f, (0.0, true), (100.0, false), ""))
     };
     let state = c.state.as_ref().map_or(State::UPRIGHT, |s| State::new(s.get_ref()[0], s.get_ref()[1]));
-    let (pos_tol_rad, vel_tol_rad_s) = (tol("pos_tol_rad", &c.pos_tol_rad, 0.1)?, tol("vel_tol_rad_s", &c.vel_tol_rad_s, 0.1)?);
+    let (pos_tol_rad, vel_tol_rad_s) =
+        (tol("pos_tol_rad", &c.pos_tol_rad, 0.1)?, tol("vel_tol_rad_s", &c.vel_tol_rad_s, 0.1)?);
     match when.get_ref().as_str() {
         "near" => Ok(Condition::Near { state, pos_tol_rad, vel_tol_rad_s }),
         "far" => Ok(Condition::Far { state, pos_tol_rad, vel_tol_rad_s }),
         "after" => {
             let t = required(loc, &format!("{section}.time_s"), &c.time_s, "s")?;
-            Ok(Condition::After { time_s: number(loc, &format!("{section}.time_s"), t, (0.0, false), (1e9, false), "s")? })
+            Ok(Condition::After {
+                time_s: number(loc, &format!("{section}.time_s"), t, (0.0, false), (1e9, false), "s")?,
+            })
         }
         _ => Err(invalid(loc, &field, when, "is not a condition (accepted: \"near\", \"far\", \"after\")".into())),
     }
@@ -329,8 +352,20 @@ fn combined_spec(loc: &Loc<'_>, raw: &RawPreset) -> Result<PresetSpec, ConfigErr
     let second = required(loc, "second", &raw.second, "a preset name or path")?.get_ref().clone();
     let to_b = match &raw.switch {
         Some(c) => condition(loc, "switch", c)?,
-        None => return Err(ConfigError::Missing { path: loc.0.name.clone(), field: "switch".into(), hint: "a [switch] table".into() }),
+        None => {
+            return Err(ConfigError::Missing {
+                path: loc.0.name.clone(),
+                field: "switch".into(),
+                hint: "a [switch] table".into(),
+            });
+        }
     };
     let to_a = raw.switch_back.as_ref().map(|c| condition(loc, "switch_back", c)).transpose()?;
-    Ok(PresetSpec::Combined { first, second, to_b, to_a, compute_both: raw.compute_both.as_ref().is_some_and(|c| *c.get_ref()) })
+    Ok(PresetSpec::Combined {
+        first,
+        second,
+        to_b,
+        to_a,
+        compute_both: raw.compute_both.as_ref().is_some_and(|c| *c.get_ref()),
+    })
 }

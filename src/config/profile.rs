@@ -267,14 +267,18 @@ fn validate_motor(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<M
         Some(f) => match f.get_ref().as_str() {
             "sim" => MotorBackend::Sim,
             "can" => MotorBackend::Can,
-            _ => return Err(invalid(ctx, "motor.backend", f, "is not a backend (accepted: \"sim\", \"can\")".into())),
+            _ => {
+                return Err(invalid(ctx, "motor.backend", f, "is not a backend (accepted: \"sim\", \"can\")".into()));
+            }
         },
     };
     let can_id = m.can_id.as_ref().map_or(Ok(1), |f| integer(ctx, "motor.can_id", f, 0, 127, ""))?;
     let direction = match &m.direction {
         None => spec.axis_direction,
         Some(f) if *f.get_ref() == 1 || *f.get_ref() == -1 => *f.get_ref() as i8,
-        Some(f) => return Err(invalid(ctx, "motor.direction", f, "is not an axis direction (accepted: 1 or -1)".into())),
+        Some(f) => {
+            return Err(invalid(ctx, "motor.direction", f, "is not an axis direction (accepted: 1 or -1)".into()));
+        }
     };
     let gain = |field: &str, f: &Option<Field<f64>>, max: f64| {
         f.as_ref().map_or(Ok(0.0), |f| number(ctx, field, f, (0.0, CLOSED), (max, CLOSED), ""))
@@ -318,8 +322,22 @@ fn validate_safety(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<
         f.as_ref().map_or(Ok(default), |f| integer(ctx, &format!("safety.{field}"), f, 1, hi, ""))
     };
     Ok(SafetyLimits {
-        max_velocity_rad_s: num("max_velocity_rad_s", &s.max_velocity_rad_s, 20.0, (0.0, OPEN), spec.v_max_rad_s, "rad/s")?,
-        max_position_rad: num("max_position_rad", &s.max_position_rad, 4.0 * std::f64::consts::PI, (0.0, OPEN), 1000.0, "rad")?,
+        max_velocity_rad_s: num(
+            "max_velocity_rad_s",
+            &s.max_velocity_rad_s,
+            20.0,
+            (0.0, OPEN),
+            spec.v_max_rad_s,
+            "rad/s",
+        )?,
+        max_position_rad: num(
+            "max_position_rad",
+            &s.max_position_rad,
+            4.0 * std::f64::consts::PI,
+            (0.0, OPEN),
+            1000.0,
+            "rad",
+        )?,
         max_missed_replies: int("max_missed_replies", &s.max_missed_replies, 5, 1000)? as u32,
         reply_timeout_s: num("reply_timeout_ms", &s.reply_timeout_ms, 2.0, (0.1, CLOSED), 1000.0, "ms")? / 1000.0,
         max_overruns: int("max_overruns", &s.max_overruns, 20, 100_000)? as u32,
@@ -341,8 +359,14 @@ fn validate_sim(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<SimMotorConfig, Confi
         integrator,
         substeps: s.substeps.as_ref().map_or(Ok(1), |f| integer(ctx, "sim.substeps", f, 1, 1000, ""))? as u32,
         quantize: s.quantize.as_ref().is_some_and(|f| *f.get_ref()),
-        reply_delay_ticks: s.reply_delay_ticks.as_ref().map_or(Ok(0), |f| integer(ctx, "sim.reply_delay_ticks", f, 0, 100, "ticks"))?
+        reply_delay_ticks: s
+            .reply_delay_ticks
+            .as_ref()
+            .map_or(Ok(0), |f| integer(ctx, "sim.reply_delay_ticks", f, 0, 100, "ticks"))?
             as u32,
-        x0: State::new(state("theta0_rad", &s.theta0_rad, 100.0, "rad")?, state("omega0_rad_s", &s.omega0_rad_s, 100.0, "rad/s")?),
+        x0: State::new(
+            state("theta0_rad", &s.theta0_rad, 100.0, "rad")?,
+            state("omega0_rad_s", &s.omega0_rad_s, 100.0, "rad/s")?,
+        ),
     })
 }

@@ -161,7 +161,8 @@ impl RawProfile {
             self.description = other.description;
             set.push("description".into());
         }
-        let mut add = |section: &str, names: Vec<&'static str>| set.extend(names.into_iter().map(|n| format!("{section}.{n}")));
+        let mut add =
+            |section: &str, names: Vec<&'static str>| set.extend(names.into_iter().map(|n| format!("{section}.{n}")));
         add("pendulum", self.pendulum.merge(other.pendulum));
         add("motor", self.motor.merge(other.motor));
         add("loop", self.loop_.merge(other.loop_));

@@ -86,13 +86,15 @@ pub fn preset_dirs() -> Vec<PathBuf> {
 pub fn list_presets() -> Vec<PathBuf> {
     let mut seen = std::collections::BTreeMap::new();
     for dir in preset_dirs() {
-        let Ok(entries) = std::fs::read_dir(&dir) else { continue };
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
         for e in entries.flatten() {
             let p = e.path();
-            if p.extension().is_some_and(|x| x == "toml") {
-                if let Some(stem) = p.file_stem().map(|s| s.to_string_lossy().into_owned()) {
-                    seen.entry(stem).or_insert(p);
-                }
+            if p.extension().is_some_and(|x| x == "toml")
+                && let Some(stem) = p.file_stem().map(|s| s.to_string_lossy().into_owned())
+            {
+                seen.entry(stem).or_insert(p);
             }
         }
     }
@@ -116,7 +118,10 @@ pub fn resolve_preset(name_or_path: &str, relative_to: Option<&Path>) -> Result<
             return Ok(candidate);
         }
     }
-    let available = list_presets().iter().filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned())).collect::<Vec<_>>();
+    let available = list_presets()
+        .iter()
+        .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
+        .collect::<Vec<_>>();
     Err(BuildError::NotFound {
         name: name_or_path.into(),
         searched: dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>().join(", "),
@@ -125,7 +130,10 @@ pub fn resolve_preset(name_or_path: &str, relative_to: Option<&Path>) -> Result<
 }
 
 /// Build the controller named `name_or_path` (`none` = zero torque) for `profile`.
-pub fn build_controller(name_or_path: &str, profile: &Profile) -> Result<(Box<dyn Controller>, Option<Preset>), BuildError> {
+pub fn build_controller(
+    name_or_path: &str,
+    profile: &Profile,
+) -> Result<(Box<dyn Controller>, Option<Preset>), BuildError> {
     if name_or_path == "none" {
         return Ok((Box::new(ZeroTorque), None));
     }
@@ -140,22 +148,36 @@ fn load_traj(preset: &Preset, path: &Path) -> Result<Arc<Trajectory>, BuildError
 }
 
 /// Build a controller from a validated preset with the model `model`.
-pub fn build_from_preset(preset: &Preset, model: &PendulumParams, depth: u32) -> Result<Box<dyn Controller>, BuildError> {
+pub fn build_from_preset(
+    preset: &Preset,
+    model: &PendulumParams,
+    depth: u32,
+) -> Result<Box<dyn Controller>, BuildError> {
     if depth > 4 {
         return Err(BuildError::TooDeep(preset.name.clone()));
     }
     let mut p = *model;
     if let Some(tl) = preset.torque_limit_nm {
         if tl > model.torque_limit_nm {
-            return Err(BuildError::TorqueLimit { path: preset.path.display().to_string(), value: tl, limit: model.torque_limit_nm });
+            return Err(BuildError::TorqueLimit {
+                path: preset.path.display().to_string(),
+                value: tl,
+                limit: model.torque_limit_nm,
+            });
         }
         p.torque_limit_nm = tl;
     }
     let riccati = |source| BuildError::Riccati { preset: preset.name.clone(), source };
     let mut c: Box<dyn Controller> = match &preset.spec {
-        PresetSpec::OpenLoop { trajectory, playback } => Box::new(OpenLoop::new(load_traj(preset, trajectory)?, *playback)),
-        PresetSpec::Pid { trajectory, playback, gains } => Box::new(Pid::new(load_traj(preset, trajectory)?, *playback, *gains)),
-        PresetSpec::Tvlqr { trajectory, weights } => Box::new(Tvlqr::new(p, load_traj(preset, trajectory)?, *weights).map_err(riccati)?),
+        PresetSpec::OpenLoop { trajectory, playback } => {
+            Box::new(OpenLoop::new(load_traj(preset, trajectory)?, *playback))
+        }
+        PresetSpec::Pid { trajectory, playback, gains } => {
+            Box::new(Pid::new(load_traj(preset, trajectory)?, *playback, *gains))
+        }
+        PresetSpec::Tvlqr { trajectory, weights } => {
+            Box::new(Tvlqr::new(p, load_traj(preset, trajectory)?, *weights).map_err(riccati)?)
+        }
         PresetSpec::GravityCompensation => Box::new(GravityCompensation::new(&p)),
         PresetSpec::EnergyShaping { k } => Box::new(EnergyShaping::new(p, *k)),
         PresetSpec::Lqr { weights } => Box::new(Lqr::new(p, *weights).map_err(riccati)?),

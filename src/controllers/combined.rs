@@ -43,7 +43,9 @@ impl Condition {
     /// Does the condition hold for this measurement?
     #[inline]
     pub fn holds(&self, m: &Measurement) -> bool {
-        let near = |s: &State, p: f64, v: f64| wrap_pi(m.pos_rad - s.theta_rad).abs() < p && (m.vel_rad_s - s.omega_rad_s).abs() < v;
+        let near = |s: &State, p: f64, v: f64| {
+            wrap_pi(m.pos_rad - s.theta_rad).abs() < p && (m.vel_rad_s - s.omega_rad_s).abs() < v
+        };
         match self {
             Condition::Near { state, pos_tol_rad, vel_tol_rad_s } => near(state, *pos_tol_rad, *vel_tol_rad_s),
             Condition::Far { state, pos_tol_rad, vel_tol_rad_s } => !near(state, *pos_tol_rad, *vel_tol_rad_s),
@@ -65,7 +67,13 @@ pub struct Combined {
 
 impl Combined {
     /// Build from two controllers and the rules.
-    pub fn new(a: Box<dyn Controller>, b: Box<dyn Controller>, to_b: Condition, to_a: Option<Condition>, compute_both: bool) -> Self {
+    pub fn new(
+        a: Box<dyn Controller>,
+        b: Box<dyn Controller>,
+        to_b: Condition,
+        to_a: Option<Condition>,
+        compute_both: bool,
+    ) -> Self {
         Self { a, b, to_b, to_a, compute_both, b_active: false, switches: 0 }
     }
 

@@ -48,7 +48,10 @@ impl Controller for EnergyShapingLqr {
     }
     fn control(&mut self, m: &Measurement) -> Result<Output, ControlError> {
         check_measurement(m)?;
-        if self.swingup_time_s.is_none() && wrap_pi(m.pos_rad + std::f64::consts::PI).abs() < 0.2 && m.vel_rad_s.abs() < 0.1 {
+        if self.swingup_time_s.is_none()
+            && wrap_pi(m.pos_rad + std::f64::consts::PI).abs() < 0.2
+            && m.vel_rad_s.abs() < 0.1
+        {
             self.swingup_time_s = Some(m.time_s);
         }
         let (tau, lqr) = match self.lqr.compute(m.pos_rad, m.vel_rad_s) {

@@ -29,6 +29,6 @@ pub mod riccati;
 pub mod traits;
 pub mod tvlqr;
 
-pub use build::{BuildError, build_controller, resolve_preset};
 pub use crate::config::preset::{Kind, Preset, PresetSpec};
+pub use build::{BuildError, build_controller, resolve_preset};
 pub use traits::{ControlError, Controller, Measurement, Output, ZeroTorque, check_measurement, finite_torque};

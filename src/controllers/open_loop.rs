@@ -37,7 +37,9 @@ impl Controller for OpenLoop {
     fn control(&mut self, m: &Measurement) -> Result<Output, ControlError> {
         check_measurement(m)?;
         Ok(match self.follower.next(m.time_s) {
-            Some((p, _)) => Output { pos_rad: Some(p.pos_rad), vel_rad_s: Some(p.vel_rad_s), torque_nm: Some(p.torque_nm) },
+            Some((p, _)) => {
+                Output { pos_rad: Some(p.pos_rad), vel_rad_s: Some(p.vel_rad_s), torque_nm: Some(p.torque_nm) }
+            }
             None => Output::torque(0.0),
         })
     }

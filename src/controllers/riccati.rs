@@ -156,9 +156,11 @@ mod tests {
     #[test]
     fn gain_matches_the_closed_form() {
         // spec §4.4: K₁ = mgl + sqrt((mgl)² + q1/r), independent of I
-        for (m, l, b, i, q1, q2, r) in
-            [(0.57288, 0.5, 0.1, None, 10.0, 1.0, 1.0), (1.0, 0.5, 0.1, Some(0.139625), 10.0, 1.0, 1.0), (0.6755, 0.5, 0.35, None, 3.0, 0.5, 2.0)]
-        {
+        for (m, l, b, i, q1, q2, r) in [
+            (0.57288, 0.5, 0.1, None, 10.0, 1.0, 1.0),
+            (1.0, 0.5, 0.1, Some(0.139625), 10.0, 1.0, 1.0),
+            (0.6755, 0.5, 0.35, None, 3.0, 0.5, 2.0),
+        ] {
             let p = PendulumParams::new(m, l, b, 0.0, 9.81, i, f64::INFINITY);
             let (A, B) = upright(&p);
             let care = solve_care(&A, &B, &Matrix2::new(q1, 0.0, 0.0, q2), r).unwrap();

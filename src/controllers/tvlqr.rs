@@ -96,7 +96,12 @@ fn lin_at(p: &PendulumParams, traj: &Trajectory, t: f64) -> (Matrix2<f64>, Vecto
 
 type Solved = (Vec<[f64; 2]>, Vec<Matrix2<f64>>);
 
-fn solve_along(p: &PendulumParams, traj: &Trajectory, w: &TvlqrWeights, Qf: Matrix2<f64>) -> Result<Solved, RiccatiError> {
+fn solve_along(
+    p: &PendulumParams,
+    traj: &Trajectory,
+    w: &TvlqrWeights,
+    Qf: Matrix2<f64>,
+) -> Result<Solved, RiccatiError> {
     if !(w.r.is_finite() && w.r > 0.0) {
         return Err(RiccatiError::BadR(w.r));
     }

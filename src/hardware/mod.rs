@@ -20,9 +20,7 @@ pub mod reply;
 pub use motors::{MotorSpec, ReplyId, SpecError};
 pub use multiturn::MultiTurn;
 pub use protocol::{
-    ENTER_MOTOR_MODE, EXIT_MOTOR_MODE, MotorCommand, ProtocolError, SET_ZERO, SpecialFrame,
-    ZERO_COMMAND, decode_command, encode_command, encode_raw, float_to_uint, uint_to_float,
+    ENTER_MOTOR_MODE, EXIT_MOTOR_MODE, MotorCommand, ProtocolError, SET_ZERO, SpecialFrame, ZERO_COMMAND,
+    decode_command, encode_command, encode_raw, float_to_uint, uint_to_float,
 };
-pub use reply::{
-    MotorFault, MotorReply, decode_reply, decode_reply_from, encode_reply, quantize_reply,
-};
+pub use reply::{MotorFault, MotorReply, decode_reply, decode_reply_from, encode_reply, quantize_reply};

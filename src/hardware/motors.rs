@@ -14,26 +14,11 @@ use super::protocol::{CAN_BITRATE_BPS, COMMAND_LEN, worst_case_frame_bits};
 
 /// The shipped motor files, `(file name, contents)`, in display order.
 const SHIPPED: [(&str, &str); 5] = [
-    (
-        "ak80-6-v1p1.toml",
-        include_str!("../../hardware/motors/ak80-6-v1p1.toml"),
-    ),
-    (
-        "ak80-6-v1.toml",
-        include_str!("../../hardware/motors/ak80-6-v1.toml"),
-    ),
-    (
-        "ak80-6-v2.toml",
-        include_str!("../../hardware/motors/ak80-6-v2.toml"),
-    ),
-    (
-        "ak80-9-v1p1.toml",
-        include_str!("../../hardware/motors/ak80-9-v1p1.toml"),
-    ),
-    (
-        "ak10-9-v1p1.toml",
-        include_str!("../../hardware/motors/ak10-9-v1p1.toml"),
-    ),
+    ("ak80-6-v1p1.toml", include_str!("../../hardware/motors/ak80-6-v1p1.toml")),
+    ("ak80-6-v1.toml", include_str!("../../hardware/motors/ak80-6-v1.toml")),
+    ("ak80-6-v2.toml", include_str!("../../hardware/motors/ak80-6-v2.toml")),
+    ("ak80-9-v1p1.toml", include_str!("../../hardware/motors/ak80-9-v1p1.toml")),
+    ("ak10-9-v1p1.toml", include_str!("../../hardware/motors/ak10-9-v1p1.toml")),
 ];
 
 /// Which CAN identifier the motor's replies carry (the motor ID is always in `data[0]`).
@@ -152,17 +137,11 @@ impl MotorSpec {
         }
         if !matches!(self.axis_direction, 1 | -1) {
             let name = self.name.clone();
-            return Err(SpecError::AxisDirection {
-                name,
-                value: self.axis_direction,
-            });
+            return Err(SpecError::AxisDirection { name, value: self.axis_direction });
         }
         if !matches!(self.reply_len, 6 | 8) {
             let name = self.name.clone();
-            return Err(SpecError::ReplyLen {
-                name,
-                value: self.reply_len,
-            });
+            return Err(SpecError::ReplyLen { name, value: self.reply_len });
         }
         Ok(())
     }
@@ -186,9 +165,7 @@ impl MotorSpec {
 
     /// The shipped variant called `name` (ASCII case-insensitive).
     pub fn by_name(name: &str) -> Option<&'static MotorSpec> {
-        Self::all()
-            .iter()
-            .find(|s| s.name.eq_ignore_ascii_case(name))
+        Self::all().iter().find(|s| s.name.eq_ignore_ascii_case(name))
     }
 
     /// The names of all shipped variants, in display order.
@@ -218,8 +195,7 @@ impl MotorSpec {
 
     /// Wire time of one command plus its reply at 1 Mbit/s with worst-case bit stuffing, s.
     pub fn exchange_time_s(&self) -> f64 {
-        let bits =
-            worst_case_frame_bits(COMMAND_LEN) + worst_case_frame_bits(self.reply_len.into());
+        let bits = worst_case_frame_bits(COMMAND_LEN) + worst_case_frame_bits(self.reply_len.into());
         bits as f64 / CAN_BITRATE_BPS
     }
 
@@ -239,11 +215,7 @@ mod tests {
         assert_eq!(MotorSpec::all().len(), SHIPPED.len());
         for (file, text) in SHIPPED {
             let spec = MotorSpec::from_toml(text).expect(file);
-            assert_eq!(
-                format!("{}.toml", spec.name),
-                file,
-                "file name matches 'name'"
-            );
+            assert_eq!(format!("{}.toml", spec.name), file, "file name matches 'name'");
         }
         let names = MotorSpec::names();
         let mut dedup = names.clone();
@@ -264,21 +236,14 @@ mod tests {
         ];
         for (name, p, v, t, axis, len) in table {
             let s = MotorSpec::by_name(name).expect(name);
-            assert_eq!(
-                (s.p_max_rad, s.v_max_rad_s, s.t_max_nm),
-                (p, v, t),
-                "{name}"
-            );
+            assert_eq!((s.p_max_rad, s.v_max_rad_s, s.t_max_nm), (p, v, t), "{name}");
             assert_eq!((s.kp_max, s.kd_max), (500.0, 5.0), "{name}");
             assert_eq!((s.axis_direction, s.reply_len), (axis, len), "{name}");
         }
         let v1p1 = MotorSpec::by_name("AK80-6-V1P1").expect("case-insensitive");
         assert_eq!(v1p1.rated_torque_nm, Some(6.0));
         assert_eq!(v1p1.reply_id, ReplyId::Zero);
-        assert_eq!(
-            MotorSpec::by_name("ak10-9-v1p1").map(|s| s.reply_id),
-            Some(ReplyId::Own)
-        );
+        assert_eq!(MotorSpec::by_name("ak10-9-v1p1").map(|s| s.reply_id), Some(ReplyId::Own));
         assert!(MotorSpec::by_name("ak80-64").is_none());
     }
 
@@ -320,30 +285,18 @@ mod tests {
         assert!(e.to_string().contains("'axis_direction' = 2"), "{e}");
         let bad_len = with("reply_len = 6", "reply_len = 7");
         let e = MotorSpec::from_toml(&bad_len).expect_err("len 7");
-        assert!(
-            e.to_string().contains("'reply_len' = 7 must be 6 or 8"),
-            "{e}"
-        );
+        assert!(e.to_string().contains("'reply_len' = 7 must be 6 or 8"), "{e}");
         let bad_range = with("p_max_rad = 12.5", "p_max_rad = -12.5");
         let e = MotorSpec::from_toml(&bad_range).expect_err("negative range");
         assert!(e.to_string().contains("'p_max_rad' = -12.5"), "{e}");
         let nan = with("kd_max = 5.0", "kd_max = nan");
-        assert!(matches!(
-            MotorSpec::from_toml(&nan),
-            Err(SpecError::NotPositive { .. })
-        ));
+        assert!(matches!(MotorSpec::from_toml(&nan), Err(SpecError::NotPositive { .. })));
         let unknown = format!("{}\nbogus = 1\n", SHIPPED[0].1);
         let e = MotorSpec::from_toml(&unknown).expect_err("unknown key");
         assert!(e.to_string().contains("bogus"), "{e}");
         let bad_id = with("reply_id = \"zero\"", "reply_id = \"master\"");
-        assert!(matches!(
-            MotorSpec::from_toml(&bad_id),
-            Err(SpecError::Parse(_))
-        ));
+        assert!(matches!(MotorSpec::from_toml(&bad_id), Err(SpecError::Parse(_))));
         let no_name = with("name = \"ak80-6-v1p1\"", "name = \"  \"");
-        assert!(matches!(
-            MotorSpec::from_toml(&no_name),
-            Err(SpecError::EmptyName)
-        ));
+        assert!(matches!(MotorSpec::from_toml(&no_name), Err(SpecError::EmptyName)));
     }
 }

@@ -112,15 +112,9 @@ mod tests {
             let (bytes, len) = encode_reply(1, truth, 0.0, 0.0, 25.0, 0, spec);
             let reply = decode_reply(&bytes[..len], spec).expect("valid length");
             let unwrapped = m.update(reply.raw_pos, spec);
-            assert!(
-                (unwrapped - truth).abs() <= 1.5 * lsb,
-                "{truth}: got {unwrapped}"
-            );
+            assert!((unwrapped - truth).abs() <= 1.5 * lsb, "{truth}: got {unwrapped}");
             if truth.abs() < spec.p_max_rad - lsb {
-                assert!(
-                    (reply.pos_rad - unwrapped).abs() < 1e-9,
-                    "no wrap yet at {truth}"
-                );
+                assert!((reply.pos_rad - unwrapped).abs() < 1e-9, "no wrap yet at {truth}");
             }
         }
         assert_ne!(m.wraps(), 0, "crossed the boundary");

@@ -120,20 +120,11 @@ pub struct MotorCommand {
 
 impl MotorCommand {
     /// All five fields zero: encodes to [`ZERO_COMMAND`].
-    pub const ZERO: Self = Self {
-        pos_rad: 0.0,
-        vel_rad_s: 0.0,
-        kp: 0.0,
-        kd: 0.0,
-        torque_nm: 0.0,
-    };
+    pub const ZERO: Self = Self { pos_rad: 0.0, vel_rad_s: 0.0, kp: 0.0, kd: 0.0, torque_nm: 0.0 };
 
     /// Pure feed-forward torque, no gains.
     pub fn torque(torque_nm: f64) -> Self {
-        Self {
-            torque_nm,
-            ..Self::ZERO
-        }
+        Self { torque_nm, ..Self::ZERO }
     }
 }
 
@@ -211,12 +202,8 @@ pub fn encode_raw(cmd: &MotorCommand, spec: &MotorSpec) -> [u8; 8] {
 /// `axis_direction` (gains are not), then clamped and packed (§4.2 table A for the V1.1 spec).
 pub fn encode_command(cmd: &MotorCommand, spec: &MotorSpec) -> [u8; 8] {
     let d = spec.axis();
-    let motor_frame = MotorCommand {
-        pos_rad: d * cmd.pos_rad,
-        vel_rad_s: d * cmd.vel_rad_s,
-        torque_nm: d * cmd.torque_nm,
-        ..*cmd
-    };
+    let motor_frame =
+        MotorCommand { pos_rad: d * cmd.pos_rad, vel_rad_s: d * cmd.vel_rad_s, torque_nm: d * cmd.torque_nm, ..*cmd };
     encode_raw(&motor_frame, spec)
 }
 
@@ -247,10 +234,7 @@ mod tests {
 
     /// The V1.1 ranges with `axis_direction = +1` (table B of §4.2, §4.3).
     fn v1p1_plus() -> MotorSpec {
-        MotorSpec {
-            axis_direction: 1,
-            ..v1p1().clone()
-        }
+        MotorSpec { axis_direction: 1, ..v1p1().clone() }
     }
 
     /// `(p, v, kp, kd, τ)` as in the spec's tables.
@@ -258,13 +242,7 @@ mod tests {
     type Row = (Input, (u32, u32, u32, u32, u32), [u8; 8]);
 
     fn cmd((pos_rad, vel_rad_s, kp, kd, torque_nm): Input) -> MotorCommand {
-        MotorCommand {
-            pos_rad,
-            vel_rad_s,
-            kp,
-            kd,
-            torque_nm,
-        }
+        MotorCommand { pos_rad, vel_rad_s, kp, kd, torque_nm }
     }
 
     /// §4.2 table A: AK80-6 V1.1, AXIS_DIRECTION = −1 (what the Python driver sends).
@@ -333,26 +311,12 @@ mod tests {
         for (input, bytes) in rows {
             assert_eq!(encode_command(&cmd(input), &plus), bytes, "{input:?}");
         }
-        assert_eq!(
-            float_to_uint(1.528, -12.5, 12.5, 16),
-            36772,
-            "f64, not f32 (36773)"
-        );
-        assert_eq!(
-            float_to_uint(-10.4, -12.0, 12.0, 12),
-            272,
-            "f64, not f32 (273)"
-        );
+        assert_eq!(float_to_uint(1.528, -12.5, 12.5, 16), 36772, "f64, not f32 (36773)");
+        assert_eq!(float_to_uint(-10.4, -12.0, 12.0, 12), 272, "f64, not f32 (273)");
         // With AXIS −1: τ = +10.4 → 272, p = 1.528 → 28762.
         let tau = encode_command(&MotorCommand::torque(10.4), v1p1());
         assert_eq!(unpack_command(&tau).4, 272);
-        let pos = encode_command(
-            &MotorCommand {
-                pos_rad: 1.528,
-                ..MotorCommand::ZERO
-            },
-            v1p1(),
-        );
+        let pos = encode_command(&MotorCommand { pos_rad: 1.528, ..MotorCommand::ZERO }, v1p1());
         assert_eq!(unpack_command(&pos).0, 28762);
         assert_eq!(&pos[..2], &[0x70, 0x5A]);
     }
@@ -360,32 +324,15 @@ mod tests {
     #[test]
     fn v2_velocity_spot_check() {
         let v2 = MotorSpec::by_name("ak80-6-v2").expect("shipped");
-        let damping = MotorCommand {
-            vel_rad_s: 5.0,
-            kd: 2.0,
-            ..MotorCommand::ZERO
-        };
-        assert_eq!(
-            encode_command(&damping, v2),
-            [0x7F, 0xFF, 0x88, 0x60, 0x00, 0x66, 0x67, 0xFF]
-        );
+        let damping = MotorCommand { vel_rad_s: 5.0, kd: 2.0, ..MotorCommand::ZERO };
+        assert_eq!(encode_command(&damping, v2), [0x7F, 0xFF, 0x88, 0x60, 0x00, 0x66, 0x67, 0xFF]);
     }
 
     #[test]
     fn zero_command_for_every_shipped_spec() {
         for spec in MotorSpec::all() {
-            assert_eq!(
-                encode_command(&MotorCommand::ZERO, spec),
-                ZERO_COMMAND,
-                "{}",
-                spec.name
-            );
-            assert_eq!(
-                encode_raw(&MotorCommand::ZERO, spec),
-                ZERO_COMMAND,
-                "{}",
-                spec.name
-            );
+            assert_eq!(encode_command(&MotorCommand::ZERO, spec), ZERO_COMMAND, "{}", spec.name);
+            assert_eq!(encode_raw(&MotorCommand::ZERO, spec), ZERO_COMMAND, "{}", spec.name);
         }
     }
 
@@ -397,63 +344,30 @@ mod tests {
         assert_eq!(float_to_uint(1e300, -12.5, 12.5, 16), 65535);
         assert_eq!(float_to_uint(f64::NEG_INFINITY, -12.0, 12.0, 12), 0);
         assert_eq!(float_to_uint(f64::INFINITY, 0.0, 500.0, 12), 4095);
-        assert_eq!(
-            float_to_uint(-3.0, 0.0, 500.0, 12),
-            0,
-            "negative gain clamps to 0"
-        );
-        assert_eq!(
-            float_to_uint(f64::NAN, -12.0, 12.0, 12),
-            2047,
-            "NaN → 0 N·m, not −max"
-        );
+        assert_eq!(float_to_uint(-3.0, 0.0, 500.0, 12), 0, "negative gain clamps to 0");
+        assert_eq!(float_to_uint(f64::NAN, -12.0, 12.0, 12), 2047, "NaN → 0 N·m, not −max");
         assert_eq!(float_to_uint(f64::NAN, 0.0, 5.0, 12), 0, "NaN gain → 0");
-        assert_eq!(
-            float_to_uint(3.0, 1.0, 1.0, 12),
-            0,
-            "degenerate range does not panic"
-        );
+        assert_eq!(float_to_uint(3.0, 1.0, 1.0, 12), 0, "degenerate range does not panic");
         assert_eq!(float_to_uint(1.0, 0.0, 1.0, 32), u32::MAX);
         assert_eq!(uint_to_float(65535, -12.5, 12.5, 16), 12.5);
         assert_eq!(uint_to_float(0, -12.5, 12.5, 16), -12.5);
         assert_eq!(uint_to_float(4095, 0.0, 500.0, 12), 500.0);
         for spec in MotorSpec::all() {
-            let big = MotorCommand {
-                pos_rad: 1e9,
-                vel_rad_s: 1e9,
-                kp: 1e9,
-                kd: 1e9,
-                torque_nm: 1e9,
-            };
+            let big = MotorCommand { pos_rad: 1e9, vel_rad_s: 1e9, kp: 1e9, kd: 1e9, torque_nm: 1e9 };
             let back = decode_command(&encode_command(&big, spec), spec);
             assert_eq!(back.pos_rad, spec.p_max_rad, "{}", spec.name);
             assert_eq!(back.vel_rad_s, spec.v_max_rad_s, "{}", spec.name);
-            assert_eq!(
-                (back.kp, back.kd),
-                (spec.kp_max, spec.kd_max),
-                "{}",
-                spec.name
-            );
+            assert_eq!((back.kp, back.kd), (spec.kp_max, spec.kd_max), "{}", spec.name);
             assert_eq!(back.torque_nm, spec.t_max_nm, "{}", spec.name);
         }
     }
 
     #[test]
     fn special_frames() {
-        assert_eq!(
-            SpecialFrame::parse(&ENTER_MOTOR_MODE),
-            Some(SpecialFrame::EnterMotorMode)
-        );
-        assert_eq!(
-            SpecialFrame::parse(&EXIT_MOTOR_MODE),
-            Some(SpecialFrame::ExitMotorMode)
-        );
+        assert_eq!(SpecialFrame::parse(&ENTER_MOTOR_MODE), Some(SpecialFrame::EnterMotorMode));
+        assert_eq!(SpecialFrame::parse(&EXIT_MOTOR_MODE), Some(SpecialFrame::ExitMotorMode));
         assert_eq!(SpecialFrame::parse(&SET_ZERO), Some(SpecialFrame::SetZero));
-        for f in [
-            SpecialFrame::EnterMotorMode,
-            SpecialFrame::ExitMotorMode,
-            SpecialFrame::SetZero,
-        ] {
+        for f in [SpecialFrame::EnterMotorMode, SpecialFrame::ExitMotorMode, SpecialFrame::SetZero] {
             assert_eq!(SpecialFrame::parse(&f.bytes()), Some(f));
         }
         assert_eq!(SpecialFrame::parse(&[0xFF; 8]), None);
@@ -467,23 +381,12 @@ mod tests {
         let lsb = plus.torque_lsb_nm();
         for code in 0xFFCu32..=0xFFE {
             let torque_nm = uint_to_float(code, -12.0, 12.0, 12) + 0.25 * lsb;
-            let c = MotorCommand {
-                pos_rad: 12.5,
-                vel_rad_s: 22.5,
-                kp: 500.0,
-                kd: 5.0,
-                torque_nm,
-            };
+            let c = MotorCommand { pos_rad: 12.5, vel_rad_s: 22.5, kp: 500.0, kd: 5.0, torque_nm };
             let frame = encode_command(&c, &plus);
             assert_eq!(SpecialFrame::parse(&frame), None, "code {code:#X}");
             assert_eq!(frame, [0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFB]);
             // Same on an axis −1 motor, where host −max is motor +max.
-            let neg = MotorCommand {
-                pos_rad: -12.5,
-                vel_rad_s: -22.5,
-                torque_nm: -torque_nm,
-                ..c
-            };
+            let neg = MotorCommand { pos_rad: -12.5, vel_rad_s: -22.5, torque_nm: -torque_nm, ..c };
             assert_eq!(SpecialFrame::parse(&encode_command(&neg, v1p1())), None);
         }
     }

@@ -122,10 +122,7 @@ impl MotorReply {
     /// `Err` if the reply carries a non-zero error code.
     pub fn check_fault(&self) -> Result<(), ProtocolError> {
         match self.fault() {
-            Some(fault) if fault.is_fault() => Err(ProtocolError::MotorFault {
-                motor_id: self.motor_id,
-                fault,
-            }),
+            Some(fault) if fault.is_fault() => Err(ProtocolError::MotorFault { motor_id: self.motor_id, fault }),
             _ => Ok(()),
         }
     }
@@ -176,17 +173,10 @@ pub fn decode_reply(data: &[u8], spec: &MotorSpec) -> Result<MotorReply, Protoco
 }
 
 /// Decode a reply and check that `data[0]` is `expected_id`.
-pub fn decode_reply_from(
-    expected_id: u8,
-    data: &[u8],
-    spec: &MotorSpec,
-) -> Result<MotorReply, ProtocolError> {
+pub fn decode_reply_from(expected_id: u8, data: &[u8], spec: &MotorSpec) -> Result<MotorReply, ProtocolError> {
     let reply = decode_reply(data, spec)?;
     if reply.motor_id != expected_id {
-        return Err(ProtocolError::WrongMotorId {
-            expected: expected_id,
-            got: reply.motor_id,
-        });
+        return Err(ProtocolError::WrongMotorId { expected: expected_id, got: reply.motor_id });
     }
     Ok(reply)
 }
@@ -235,12 +225,7 @@ pub fn encode_reply(
 
 /// What the host would read for a motor state: encode then decode a reply, returning the
 /// quantised host-frame `(pos, vel, torque)`.
-pub fn quantize_reply(
-    pos_rad: f64,
-    vel_rad_s: f64,
-    torque_nm: f64,
-    spec: &MotorSpec,
-) -> (f64, f64, f64) {
+pub fn quantize_reply(pos_rad: f64, vel_rad_s: f64, torque_nm: f64, spec: &MotorSpec) -> (f64, f64, f64) {
     let (bytes, _) = encode_reply(0, pos_rad, vel_rad_s, torque_nm, 0.0, 0, spec);
     let (p, v, t) = unpack_reply(&bytes);
     reply_to_physical(p, v, t, spec)
@@ -288,19 +273,13 @@ mod tests {
             assert_eq!(unpack_reply(&d), raw, "{bytes:02X?}");
             assert_eq!(r.raw_pos, raw.0);
             assert_eq!(r.motor_id, bytes[0]);
-            assert!(
-                close(r.pos_rad, p) && close(r.vel_rad_s, v) && close(r.torque_nm, t),
-                "{r:?}"
-            );
+            assert!(close(r.pos_rad, p) && close(r.vel_rad_s, v) && close(r.torque_nm, t), "{r:?}");
         }
     }
 
     #[test]
     fn section_4_4_axis_plus_one_negates() {
-        let plus = MotorSpec {
-            axis_direction: 1,
-            ..v1p1().clone()
-        };
+        let plus = MotorSpec { axis_direction: 1, ..v1p1().clone() };
         for (bytes, _, (p, v, t)) in TABLE_4_4 {
             let r = decode_reply(bytes, &plus).expect("valid length");
             assert!(close(r.pos_rad, -p) && close(r.vel_rad_s, -v) && close(r.torque_nm, -t));
@@ -310,10 +289,7 @@ mod tests {
     #[test]
     fn six_and_eight_byte_extras() {
         let short = decode_reply(TABLE_4_4[4].0, v1p1()).expect("6 bytes");
-        assert_eq!(
-            (short.temperature_c, short.error_code, short.fault()),
-            (None, None, None)
-        );
+        assert_eq!((short.temperature_c, short.error_code, short.fault()), (None, None, None));
         assert!(short.check_fault().is_ok());
         let long = decode_reply(TABLE_4_4[7].0, v1p1()).expect("8 bytes");
         assert_eq!(long.temperature_c, Some(20.0));
@@ -324,17 +300,8 @@ mod tests {
         let r = decode_reply(&hot, v1p1()).expect("8 bytes");
         assert_eq!(r.temperature_c, Some(120.0));
         let e = r.check_fault().expect_err("fault 6");
-        assert_eq!(
-            e,
-            ProtocolError::MotorFault {
-                motor_id: 3,
-                fault: MotorFault::MosfetOverTemp
-            }
-        );
-        assert_eq!(
-            e.to_string(),
-            "motor '3' reports fault MOSFET_OVER_TEMP (code 6)"
-        );
+        assert_eq!(e, ProtocolError::MotorFault { motor_id: 3, fault: MotorFault::MosfetOverTemp });
+        assert_eq!(e.to_string(), "motor '3' reports fault MOSFET_OVER_TEMP (code 6)");
     }
 
     #[test]
@@ -349,18 +316,10 @@ mod tests {
         for len in [0usize, 1, 2, 3, 4, 5, 7] {
             let e = decode_reply(&[0u8; 8][..len], v1p1()).expect_err("bad length");
             assert_eq!(e, ProtocolError::BadLength { len });
-            assert!(
-                e.to_string().contains(&format!("'{len}'")) && e.to_string().contains("6 or 8")
-            );
+            assert!(e.to_string().contains(&format!("'{len}'")) && e.to_string().contains("6 or 8"));
         }
         let e = decode_reply_from(1, TABLE_4_4[5].0, v1p1()).expect_err("reply of motor 2");
-        assert_eq!(
-            e,
-            ProtocolError::WrongMotorId {
-                expected: 1,
-                got: 2
-            }
-        );
+        assert_eq!(e, ProtocolError::WrongMotorId { expected: 1, got: 2 });
         assert!(decode_reply_from(2, TABLE_4_4[5].0, v1p1()).is_ok());
     }
 
@@ -396,10 +355,7 @@ mod tests {
         let (out, len) = encode_reply(5, 0.0, 0.0, 0.0, 20.4, 7, ak10);
         assert_eq!((len, out[0], out[6], out[7]), (8, 5, 60, 7));
         let r = decode_reply(&out[..len], ak10).expect("8 bytes");
-        assert_eq!(
-            (r.temperature_c, r.fault()),
-            (Some(20.0), Some(MotorFault::MotorStall))
-        );
+        assert_eq!((r.temperature_c, r.fault()), (Some(20.0), Some(MotorFault::MotorStall)));
     }
 
     #[test]
@@ -411,15 +367,7 @@ mod tests {
         assert_eq!((p, v, t), (r.pos_rad, r.vel_rad_s, r.torque_nm));
         assert!((p - 1.0).abs() <= s.pos_lsb_rad() && (v + 2.0).abs() <= s.vel_lsb_rad_s());
         // Velocity and torque clamp; position wraps like the firmware (+12.6 reads ≈ −12.40).
-        let (p, v, t) = quantize_reply(
-            12.6,
-            99.0,
-            -99.0,
-            &MotorSpec {
-                axis_direction: 1,
-                ..s.clone()
-            },
-        );
+        let (p, v, t) = quantize_reply(12.6, 99.0, -99.0, &MotorSpec { axis_direction: 1, ..s.clone() });
         assert_eq!((v, t), (22.5, -12.0));
         assert!((p - (12.6 - 25.000381)).abs() < 1e-3, "{p}");
     }

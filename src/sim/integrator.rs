@@ -47,8 +47,7 @@ impl Integrator {
                 let k4 = f(&x.advanced(&k3, dt_s));
                 let slope = StateDerivative {
                     omega_rad_s: (k1.omega_rad_s + 2.0 * (k2.omega_rad_s + k3.omega_rad_s) + k4.omega_rad_s) / 6.0,
-                    alpha_rad_s2: (k1.alpha_rad_s2 + 2.0 * (k2.alpha_rad_s2 + k3.alpha_rad_s2) + k4.alpha_rad_s2)
-                        / 6.0,
+                    alpha_rad_s2: (k1.alpha_rad_s2 + 2.0 * (k2.alpha_rad_s2 + k3.alpha_rad_s2) + k4.alpha_rad_s2) / 6.0,
                 };
                 x.advanced(&slope, dt_s)
             }

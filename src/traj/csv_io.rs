@@ -42,11 +42,8 @@ const ALIASES: [(&str, usize); 11] = [
 /// of [`parse_csv`].
 pub fn read_csv(path: impl AsRef<Path>) -> Result<Trajectory, TrajError> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|source| TrajError::Io {
-        path: path.to_owned(),
-        op: "read",
-        source,
-    })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| TrajError::Io { path: path.to_owned(), op: "read", source })?;
     parse_csv(&text, &path.display().to_string())
 }
 
@@ -58,19 +55,13 @@ pub fn read_csv(path: impl AsRef<Path>) -> Result<Trajectory, TrajError> {
 /// [`TrajError::BadNumber`], [`TrajError::NotFinite`], [`TrajError::NonIncreasingTime`],
 /// [`TrajError::NoDataRows`] or [`TrajError::Malformed`].
 pub fn parse_csv(text: &str, source_name: &str) -> Result<Trajectory, TrajError> {
-    let at = |line: u64| Location::Line {
-        source_name: source_name.to_owned(),
-        line,
-    };
+    let at = |line: u64| Location::Line { source_name: source_name.to_owned(), line };
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     if text.trim().is_empty() {
         return Err(TrajError::EmptyFile { at: at(1) });
     }
-    let mut reader = ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .trim(Trim::All)
-        .from_reader(text.as_bytes());
+    let mut reader =
+        ReaderBuilder::new().has_headers(false).flexible(true).trim(Trim::All).from_reader(text.as_bytes());
     let mut record = StringRecord::new();
     let malformed = |e: csv::Error| TrajError::Malformed {
         at: at(e.position().map_or(1, csv::Position::line)),
@@ -88,20 +79,14 @@ pub fn parse_csv(text: &str, source_name: &str) -> Result<Trajectory, TrajError>
         if let Some(&prev_time_s) = columns[0].last()
             && row[0] <= prev_time_s
         {
-            return Err(TrajError::NonIncreasingTime {
-                at: at(line),
-                prev_time_s,
-                time_s: row[0],
-            });
+            return Err(TrajError::NonIncreasingTime { at: at(line), prev_time_s, time_s: row[0] });
         }
         for (column, value) in columns.iter_mut().zip(row) {
             column.push(value);
         }
     }
     if columns[0].is_empty() {
-        return Err(TrajError::NoDataRows {
-            at: at(header_line),
-        });
+        return Err(TrajError::NoDataRows { at: at(header_line) });
     }
     let [time_s, pos_rad, vel_rad_s, torque_nm] = columns;
     // Every row was checked above, so this cannot fail; kept as the single source of truth.
@@ -127,10 +112,7 @@ impl Header {
     fn parse(record: &StringRecord, at: impl Fn() -> Location) -> Result<Self, TrajError> {
         if record.iter().all(|field| field.parse::<f64>().is_ok()) {
             let first_line = record.iter().collect::<Vec<_>>().join(",");
-            return Err(TrajError::MissingHeader {
-                at: at(),
-                first_line,
-            });
+            return Err(TrajError::MissingHeader { at: at(), first_line });
         }
         let mut slots: [Option<(usize, &str)>; 4] = [None; 4];
         for (field, name) in record.iter().enumerate() {
@@ -138,16 +120,9 @@ impl Header {
                 .iter()
                 .find(|(alias, _)| alias.eq_ignore_ascii_case(name))
                 .map(|&(_, kind)| kind)
-                .ok_or_else(|| TrajError::UnknownColumn {
-                    at: at(),
-                    column: name.to_owned(),
-                })?;
+                .ok_or_else(|| TrajError::UnknownColumn { at: at(), column: name.to_owned() })?;
             if let Some((_, first)) = slots[kind] {
-                return Err(TrajError::DuplicateColumn {
-                    at: at(),
-                    column: name.to_owned(),
-                    first: first.to_owned(),
-                });
+                return Err(TrajError::DuplicateColumn { at: at(), column: name.to_owned(), first: first.to_owned() });
             }
             slots[kind] = Some((field, name));
         }
@@ -162,25 +137,13 @@ impl Header {
             field_of[kind] = field;
             names[kind] = name.to_owned();
         }
-        Ok(Self {
-            field_of,
-            names,
-            n_fields: record.len(),
-        })
+        Ok(Self { field_of, names, n_fields: record.len() })
     }
 
     /// Parses one data record into `[time, pos, vel, torque]`, each finite.
-    fn parse_row(
-        &self,
-        record: &StringRecord,
-        at: impl Fn() -> Location,
-    ) -> Result<[f64; 4], TrajError> {
+    fn parse_row(&self, record: &StringRecord, at: impl Fn() -> Location) -> Result<[f64; 4], TrajError> {
         if record.len() != self.n_fields {
-            return Err(TrajError::RaggedRow {
-                at: at(),
-                expected: self.n_fields,
-                got: record.len(),
-            });
+            return Err(TrajError::RaggedRow { at: at(), expected: self.n_fields, got: record.len() });
         }
         let mut row = [0.0; 4];
         for (kind, value) in row.iter_mut().enumerate() {
@@ -275,10 +238,7 @@ mod tests {
         assert!(close(t.end_time_s(), 9.99, 1e-12));
         assert!(close(t.dt_s().unwrap(), 0.01, 1e-15));
         let (pos, vel) = t.final_state();
-        assert!(
-            close(pos, 3.138914, 1e-6) && close(vel, 0.436846, 1e-6),
-            "{pos} {vel}"
-        );
+        assert!(close(pos, 3.138914, 1e-6) && close(vel, 0.436846, 1e-6), "{pos} {vel}");
     }
 
     #[test]
@@ -299,21 +259,12 @@ mod tests {
 
     #[test]
     fn reference_measured_files_load() {
-        for (name, rows) in [
-            ("energy_shaping", 4000),
-            ("ilqr", 1000),
-            ("direct_collocation", 1170),
-            ("ddp", 3000),
-        ] {
+        for (name, rows) in [("energy_shaping", 4000), ("ilqr", 1000), ("direct_collocation", 1170), ("ddp", 3000)] {
             let t = load(&format!("measured/{name}.csv"));
             assert_eq!(t.len(), rows, "{name}");
             assert_eq!(t.start_time_s(), 0.0, "{name}");
         }
-        assert!(close(
-            load("measured/energy_shaping.csv").end_time_s(),
-            19.9963,
-            1e-4
-        ));
+        assert!(close(load("measured/energy_shaping.csv").end_time_s(), 19.9963, 1e-4));
     }
 
     #[test]
@@ -375,48 +326,33 @@ mod tests {
 
     #[test]
     fn error_empty_file() {
-        assert_eq!(
-            err(""),
-            "x.csv:1: file is empty (expected a header such as 'time,pos,vel,torque')"
-        );
+        assert_eq!(err(""), "x.csv:1: file is empty (expected a header such as 'time,pos,vel,torque')");
         assert!(err(" \n\n").starts_with("x.csv:1: file is empty"));
     }
 
     #[test]
     fn error_missing_header() {
         let msg = err("0.0,1.0,2.0,3.0\n0.1,1.0,2.0,3.0\n");
-        assert!(
-            msg.starts_with("x.csv:1: missing header: first line '0.0,1.0,2.0,3.0'"),
-            "{msg}"
-        );
+        assert!(msg.starts_with("x.csv:1: missing header: first line '0.0,1.0,2.0,3.0'"), "{msg}");
     }
 
     #[test]
     fn error_missing_column() {
         let msg = err("time,pos,torque\n0,1,2\n");
-        assert_eq!(
-            msg,
-            "x.csv:1: missing required column 'vel' (found: time, pos, torque)"
-        );
+        assert_eq!(msg, "x.csv:1: missing required column 'vel' (found: time, pos, torque)");
     }
 
     #[test]
     fn error_unknown_column() {
         let msg = err("time,pos,speed,torque\n0,1,2,3\n");
-        assert!(
-            msg.starts_with("x.csv:1: unknown column 'speed' (accepted: time|des_time,"),
-            "{msg}"
-        );
+        assert!(msg.starts_with("x.csv:1: unknown column 'speed' (accepted: time|des_time,"), "{msg}");
         assert!(msg.contains("torque|tau|des_tau"), "{msg}");
     }
 
     #[test]
     fn error_duplicate_column() {
         let msg = err("time,pos,vel,torque,position\n0,1,2,3,4\n");
-        assert_eq!(
-            msg,
-            "x.csv:1: duplicate column 'position' (same quantity as 'pos')"
-        );
+        assert_eq!(msg, "x.csv:1: duplicate column 'position' (same quantity as 'pos')");
     }
 
     #[test]
@@ -446,23 +382,14 @@ mod tests {
     #[test]
     fn error_non_increasing_time() {
         let msg = err("time,pos,vel,torque\n0,0,0,0\n0.5,0,0,0\n0.25,0,0,0\n");
-        assert_eq!(
-            msg,
-            "x.csv:4: time 0.25 s is not after previous time 0.5 s (time must strictly increase)"
-        );
+        assert_eq!(msg, "x.csv:4: time 0.25 s is not after previous time 0.5 s (time must strictly increase)");
         let msg = err("time,pos,vel,torque\n0,0,0,0\n0,0,0,0\n");
-        assert!(
-            msg.starts_with("x.csv:3: time 0 s is not after previous time 0 s"),
-            "{msg}"
-        );
+        assert!(msg.starts_with("x.csv:3: time 0 s is not after previous time 0 s"), "{msg}");
     }
 
     #[test]
     fn error_no_data_rows() {
-        assert_eq!(
-            err("time,pos,vel,torque\n"),
-            "x.csv:1: header only, no data rows"
-        );
+        assert_eq!(err("time,pos,vel,torque\n"), "x.csv:1: header only, no data rows");
     }
 
     #[test]
@@ -470,13 +397,8 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("missing.csv");
         let msg = read_csv(&path).unwrap_err().to_string();
-        assert!(
-            msg.starts_with(&format!("{}: read failed: ", path.display())),
-            "{msg}"
-        );
-        let msg = write_csv(dir.path(), &load("trajectories/ilqr.csv"))
-            .unwrap_err()
-            .to_string();
+        assert!(msg.starts_with(&format!("{}: read failed: ", path.display())), "{msg}");
+        let msg = write_csv(dir.path(), &load("trajectories/ilqr.csv")).unwrap_err().to_string();
         assert!(msg.contains("write failed"), "{msg}");
     }
 }

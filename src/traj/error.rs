@@ -172,29 +172,16 @@ mod tests {
 
     #[test]
     fn location_display() {
-        let at = Location::Line {
-            source_name: "data/x.csv".into(),
-            line: 7,
-        };
+        let at = Location::Line { source_name: "data/x.csv".into(), line: 7 };
         assert_eq!(at.to_string(), "data/x.csv:7");
         assert_eq!(Location::Row(3).to_string(), "row 3");
     }
 
     #[test]
     fn message_style() {
-        let at = Location::Line {
-            source_name: "data/x.csv".into(),
-            line: 7,
-        };
-        let e = TrajError::NotFinite {
-            at,
-            column: "vel".into(),
-            value: "nan".into(),
-        };
-        assert_eq!(
-            e.to_string(),
-            "data/x.csv:7: column 'vel' value 'nan' is not finite"
-        );
+        let at = Location::Line { source_name: "data/x.csv".into(), line: 7 };
+        let e = TrajError::NotFinite { at, column: "vel".into(), value: "nan".into() };
+        assert_eq!(e.to_string(), "data/x.csv:7: column 'vel' value 'nan' is not finite");
     }
 
     #[test]

@@ -37,10 +37,7 @@ pub fn write_e18<W: Write + ?Sized>(out: &mut W, x: f64) -> fmt::Result {
     if x.is_infinite() {
         return out.write_str(if x > 0.0 { "inf" } else { "-inf" });
     }
-    let mut buf = StackBuf {
-        buf: [0; BUF_LEN],
-        len: 0,
-    };
+    let mut buf = StackBuf { buf: [0; BUF_LEN], len: 0 };
     write!(buf, "{x:.18e}")?;
     let text = std::str::from_utf8(&buf.buf[..buf.len]).map_err(|_| fmt::Error)?;
     let (mantissa, exp) = text.split_once('e').ok_or(fmt::Error)?;

@@ -91,10 +91,7 @@ fn eval_segment(traj: &Trajectory, i: usize, t_s: f64) -> TrajPoint {
     let time = traj.time_s();
     // At/before knot i (also NaN), or at/after the last knot: hold knot i exactly.
     if t_s.is_nan() || t_s <= time[i] || i + 1 >= time.len() {
-        return TrajPoint {
-            time_s: t_s,
-            ..traj.row(i)
-        };
+        return TrajPoint { time_s: t_s, ..traj.row(i) };
     }
     let (pos, vel, torque) = (traj.pos_rad(), traj.vel_rad_s(), traj.torque_nm());
     let h = time[i + 1] - time[i];
@@ -161,11 +158,7 @@ mod tests {
 
     /// p(t) = t³ − 2t² + 0.5t + 1, v = p', torque = 3t − 1 (linear).
     fn cubic(t: f64) -> [f64; 3] {
-        [
-            t * t * t - 2.0 * t * t + 0.5 * t + 1.0,
-            3.0 * t * t - 4.0 * t + 0.5,
-            3.0 * t - 1.0,
-        ]
+        [t * t * t - 2.0 * t * t + 0.5 * t + 1.0, 3.0 * t * t - 4.0 * t + 0.5, 3.0 * t - 1.0]
     }
 
     const UNEVEN: [f64; 6] = [-1.0, -0.7, 0.0, 0.1, 0.8, 2.0];
@@ -187,26 +180,16 @@ mod tests {
             let t = -1.0 + 3.0 * f64::from(k) / 300.0;
             let p = tr.sample(t);
             let [pos, vel, torque] = cubic(t);
-            assert!(
-                (p.pos_rad - pos).abs() < 1e-12,
-                "pos at {t}: {} vs {pos}",
-                p.pos_rad
-            );
+            assert!((p.pos_rad - pos).abs() < 1e-12, "pos at {t}: {} vs {pos}", p.pos_rad);
             // Velocity is a quadratic: the parabola-based accelerations are exact for it.
-            assert!(
-                (p.vel_rad_s - vel).abs() < 1e-12,
-                "vel at {t}: {} vs {vel}",
-                p.vel_rad_s
-            );
+            assert!((p.vel_rad_s - vel).abs() < 1e-12, "vel at {t}: {} vs {vel}", p.vel_rad_s);
             assert!((p.torque_nm - torque).abs() < 1e-12);
         }
     }
 
     #[test]
     fn torque_is_linear_between_knots() {
-        let tr = traj(&[0.0, 1.0, 3.0], |t| {
-            [0.0, 0.0, if t == 1.0 { 2.0 } else { -1.0 }]
-        });
+        let tr = traj(&[0.0, 1.0, 3.0], |t| [0.0, 0.0, if t == 1.0 { 2.0 } else { -1.0 }]);
         assert_eq!(tr.sample(0.25).torque_nm, -0.25);
         assert_eq!(tr.sample(0.5).torque_nm, 0.5);
         assert_eq!(tr.sample(2.0).torque_nm, 0.5);
@@ -226,45 +209,23 @@ mod tests {
     fn holds_end_values_outside_range() {
         let tr = traj(&UNEVEN, cubic);
         let before = tr.sample(-5.0);
-        assert_eq!(
-            before,
-            TrajPoint {
-                time_s: -5.0,
-                ..tr.row(0)
-            }
-        );
+        assert_eq!(before, TrajPoint { time_s: -5.0, ..tr.row(0) });
         let after = tr.sample(10.0);
-        assert_eq!(
-            after,
-            TrajPoint {
-                time_s: 10.0,
-                ..tr.row(5)
-            }
-        );
+        assert_eq!(after, TrajPoint { time_s: 10.0, ..tr.row(5) });
         let nan = tr.sample(f64::NAN);
         assert_eq!(nan.pos_rad, tr.row(0).pos_rad);
         let single = traj(&[1.0], cubic);
-        assert_eq!(
-            single.sample(3.0),
-            TrajPoint {
-                time_s: 3.0,
-                ..single.row(0)
-            }
-        );
+        assert_eq!(single.sample(3.0), TrajPoint { time_s: 3.0, ..single.row(0) });
         assert_eq!(single.sample(0.0).pos_rad, single.row(0).pos_rad);
     }
 
     #[test]
     fn cursor_matches_binary_search() {
-        let time: Vec<f64> = (0..200)
-            .map(|k| f64::from(k) * 0.01 + (f64::from(k) * 0.37).sin() * 1e-3)
-            .collect();
+        let time: Vec<f64> = (0..200).map(|k| f64::from(k) * 0.01 + (f64::from(k) * 0.37).sin() * 1e-3).collect();
         let tr = traj(&time, |t| [t.sin(), t.cos(), (3.0 * t).sin()]);
         let mut cursor = TrajCursor::new();
         // Slow ticks, a big jump forward, a jump backwards, then past the end.
-        let ticks = (0..150)
-            .map(|k| -0.05 + f64::from(k) * 0.002)
-            .chain([1.5, 1.503, 0.2, 0.2004, 5.0, 6.0]);
+        let ticks = (0..150).map(|k| -0.05 + f64::from(k) * 0.002).chain([1.5, 1.503, 0.2, 0.2004, 5.0, 6.0]);
         for t in ticks {
             assert_eq!(cursor.sample(&tr, t), tr.sample(t), "t = {t}");
         }

@@ -45,10 +45,7 @@ impl Trajectory {
         torque_nm: Vec<f64>,
     ) -> Result<Self, TrajError> {
         let n = time_s.len();
-        if [pos_rad.len(), vel_rad_s.len(), torque_nm.len()]
-            .iter()
-            .any(|&len| len != n)
-        {
+        if [pos_rad.len(), vel_rad_s.len(), torque_nm.len()].iter().any(|&len| len != n) {
             return Err(TrajError::LengthMismatch {
                 time: n,
                 pos: pos_rad.len(),
@@ -76,12 +73,7 @@ impl Trajectory {
                 });
             }
         }
-        Ok(Self {
-            time_s,
-            pos_rad,
-            vel_rad_s,
-            torque_nm,
-        })
+        Ok(Self { time_s, pos_rad, vel_rad_s, torque_nm })
     }
 
     /// Number of rows (always ≥ 1).
@@ -201,13 +193,7 @@ mod tests {
     use super::*;
 
     fn three_rows() -> Trajectory {
-        Trajectory::new(
-            vec![0.0, 0.5, 1.5],
-            vec![0.0, 1.0, 2.0],
-            vec![1.0, -3.0, 2.0],
-            vec![0.2, -0.7, 0.1],
-        )
-        .unwrap()
+        Trajectory::new(vec![0.0, 0.5, 1.5], vec![0.0, 1.0, 2.0], vec![1.0, -3.0, 2.0], vec![0.2, -0.7, 0.1]).unwrap()
     }
 
     #[test]
@@ -223,10 +209,7 @@ mod tests {
         assert_eq!(t.max_abs_torque_nm(), 0.7);
         assert_eq!(t.max_abs_vel_rad_s(), 3.0);
         let p = t.row(1);
-        assert_eq!(
-            (p.time_s, p.pos_rad, p.vel_rad_s, p.torque_nm),
-            (0.5, 1.0, -3.0, -0.7)
-        );
+        assert_eq!((p.time_s, p.pos_rad, p.vel_rad_s, p.torque_nm), (0.5, 1.0, -3.0, -0.7));
         assert_eq!(t.get(3), None);
         assert_eq!(t.iter().len(), 3);
         assert_eq!(t.pos_rad(), &[0.0, 1.0, 2.0]);
@@ -254,35 +237,16 @@ mod tests {
 
     #[test]
     fn rejects_non_finite() {
-        let e = Trajectory::new(
-            vec![0.0, 1.0],
-            vec![0.0, 0.0],
-            vec![0.0, f64::NAN],
-            vec![0.0; 2],
-        );
-        assert_eq!(
-            e.unwrap_err().to_string(),
-            "row 1: column 'vel' value 'NaN' is not finite"
-        );
+        let e = Trajectory::new(vec![0.0, 1.0], vec![0.0, 0.0], vec![0.0, f64::NAN], vec![0.0; 2]);
+        assert_eq!(e.unwrap_err().to_string(), "row 1: column 'vel' value 'NaN' is not finite");
         let e = Trajectory::new(vec![0.0], vec![f64::INFINITY], vec![0.0], vec![0.0]);
-        assert_eq!(
-            e.unwrap_err().to_string(),
-            "row 0: column 'pos' value 'inf' is not finite"
-        );
+        assert_eq!(e.unwrap_err().to_string(), "row 0: column 'pos' value 'inf' is not finite");
     }
 
     #[test]
     fn rejects_non_increasing_time() {
-        let e = Trajectory::new(
-            vec![0.0, 1.0, 1.0],
-            vec![0.0; 3],
-            vec![0.0; 3],
-            vec![0.0; 3],
-        );
+        let e = Trajectory::new(vec![0.0, 1.0, 1.0], vec![0.0; 3], vec![0.0; 3], vec![0.0; 3]);
         let msg = e.unwrap_err().to_string();
-        assert!(
-            msg.starts_with("row 2: time 1 s is not after previous time 1 s"),
-            "{msg}"
-        );
+        assert!(msg.starts_with("row 2: time 1 s is not after previous time 1 s"), "{msg}");
     }
 }

@@ -26,8 +26,21 @@ fn sim_writes_csv_and_json() {
     let csv = dir.path().join("run.csv");
     let json = dir.path().join("run.json");
     let o = pendulum(&[
-        "sim", "--controller", "gravity-compensation", "--x0", "1.0,0", "--tf", "10", "--dt", "0.01",
-        "--integrator", "rk4", "--out", csv.to_str().unwrap(), "--json", json.to_str().unwrap(),
+        "sim",
+        "--controller",
+        "gravity-compensation",
+        "--x0",
+        "1.0,0",
+        "--tf",
+        "10",
+        "--dt",
+        "0.01",
+        "--integrator",
+        "rk4",
+        "--out",
+        csv.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
@@ -48,7 +61,10 @@ fn sim_writes_csv_and_json() {
 #[test]
 fn bad_input_is_named_and_exits_2() {
     for (args, needle) in [
-        (vec!["sim", "--set", "pendulum.mass_kg=-1"], "--set pendulum.mass_kg=-1: 'pendulum.mass_kg' = -1.0 is out of range"),
+        (
+            vec!["sim", "--set", "pendulum.mass_kg=-1"],
+            "--set pendulum.mass_kg=-1: 'pendulum.mass_kg' = -1.0 is out of range",
+        ),
         (vec!["sim", "--set", "pendulum.mass"], "expected section.key=VALUE"),
         (vec!["sim", "--controller", "nope"], "no controller preset 'nope'"),
         (vec!["sim", "--x0", "abc"], "is not THETA,OMEGA"),
@@ -67,7 +83,17 @@ fn controllers_lists_every_kind() {
     let o = pendulum(&["controllers"]);
     assert!(o.status.success(), "{}", text(&o));
     let t = text(&o);
-    for kind in ["open_loop", "pid", "tvlqr", "gravity_compensation", "energy_shaping", "lqr", "energy_shaping_lqr", "open_loop_lqr", "combined"] {
+    for kind in [
+        "open_loop",
+        "pid",
+        "tvlqr",
+        "gravity_compensation",
+        "energy_shaping",
+        "lqr",
+        "energy_shaping_lqr",
+        "open_loop_lqr",
+        "combined",
+    ] {
         assert!(t.contains(kind), "{kind} missing:\n{t}");
     }
 }

@@ -43,7 +43,9 @@ fn lqr_holds_from_point_two_off_the_top() {
 fn tvlqr_tracks_the_reference_trajectories_and_holds() {
     // The ddp trajectory was planned by Crocoddyl on a URDF whose joint inertia is 2·m·l²
     // (spec §5.4), so it is not a solution of this plant: TVLQR deviates more but still arrives.
-    for (preset, file, tol) in [("tvlqr", "ilqr", 0.1), ("tvlqr-dircol", "direct_collocation", 0.1), ("tvlqr-ddp", "ddp", 0.6)] {
+    for (preset, file, tol) in
+        [("tvlqr", "ilqr", 0.1), ("tvlqr-dircol", "direct_collocation", 0.1), ("tvlqr-ddp", "ddp", 0.6)]
+    {
         let traj = read_csv(crate::repo(&format!("data/reference/trajectories/{file}.csv"))).unwrap();
         let tf = traj.end_time_s() + 5.0;
         let r = run(preset, State::DOWN, tf);
@@ -96,5 +98,5 @@ fn dfki_bench_profile_cannot_swing_up_in_simulation() {
     let r = simulate(&profile.pendulum, State::DOWN, &spec, c.as_mut(), &mut NoHooks).unwrap();
     assert!(!r.states.iter().any(|x| near_top(x, 0.1, 0.1)));
     let max_angle = r.states.iter().map(|x| wrap_pi(x.theta_rad).abs()).fold(0.0, f64::max);
-    assert!(max_angle < 2.5, "stalls well below the top: {max_angle} rad");
+    assert!(max_angle < 1.0, "stalls well below the top: {max_angle} rad");
 }

@@ -1,8 +1,8 @@
 //! Invalid profile and preset fixtures: each file's first line is `# expect: <message part>`.
 
 use crate::repo;
-use pendulum::config::preset::Preset;
 use pendulum::config::Profile;
+use pendulum::config::preset::Preset;
 use pendulum::controllers::build::build_from_preset;
 use std::path::PathBuf;
 
@@ -15,7 +15,8 @@ fn fixtures(dir: &str) -> Vec<(PathBuf, String)> {
         .map(|p| {
             let text = std::fs::read_to_string(&p).unwrap();
             let first = text.lines().next().unwrap_or_default();
-            let expect = first.strip_prefix("# expect: ").unwrap_or_else(|| panic!("{}: no '# expect:' line", p.display()));
+            let expect =
+                first.strip_prefix("# expect: ").unwrap_or_else(|| panic!("{}: no '# expect:' line", p.display()));
             (p, expect.to_string())
         })
         .collect();

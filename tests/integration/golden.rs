@@ -16,7 +16,12 @@ fn check(file: &str, plant: PendulumParams, x0: State, controller: &str, integra
     assert_eq!(r.len(), golden.len(), "{file}: step count");
     for (k, g) in golden.iter().enumerate() {
         assert!((r.time_s[k] - g.time_s).abs() < 1e-12, "{file} row {k} time");
-        assert!((r.states[k].theta_rad - g.pos_rad).abs() < 1e-12, "{file} row {k}: θ {} vs {}", r.states[k].theta_rad, g.pos_rad);
+        assert!(
+            (r.states[k].theta_rad - g.pos_rad).abs() < 1e-12,
+            "{file} row {k}: θ {} vs {}",
+            r.states[k].theta_rad,
+            g.pos_rad
+        );
         assert!((r.states[k].omega_rad_s - g.vel_rad_s).abs() < 1e-12, "{file} row {k}: θ̇");
         assert!((r.torque_nm[k] - g.torque_nm).abs() < 1e-12, "{file} row {k}: τ");
     }
