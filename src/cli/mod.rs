@@ -3,6 +3,7 @@
 pub mod common;
 pub mod controllers;
 pub mod demo;
+pub mod run;
 pub mod sim;
 
 use clap::{Parser, Subcommand};
@@ -26,6 +27,8 @@ pub enum Command {
     Controllers(controllers::ControllersArgs),
     /// The headless demo run when no subcommand is given.
     Demo(demo::DemoArgs),
+    /// Run a whole headless session: arm, run, stop, disable.
+    Run(run::RunArgs),
 }
 
 /// Parse arguments, run, and map errors to exit codes (2: bad input, 1: failure).
@@ -35,6 +38,7 @@ pub fn main() -> ExitCode {
         Some(Command::Sim(a)) => sim::run(&a),
         Some(Command::Controllers(a)) => controllers::run(&a),
         Some(Command::Demo(a)) => demo::run(&a),
+        Some(Command::Run(a)) => run::run(&a),
         None => demo::run(&demo::DemoArgs::default()),
     };
     match result {

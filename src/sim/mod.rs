@@ -1,6 +1,7 @@
 //! Integrators and the offline simulator (reference `Simulator`, spec §2).
 
 pub mod integrator;
+pub mod motor;
 pub mod simulate;
 
 pub use integrator::Integrator;

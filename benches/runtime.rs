@@ -1,0 +1,65 @@
+//! Control-loop timing on the simulated motor: paced sessions of ~2 s at 200 Hz, 1 kHz and
+//! 4 kHz (the one-motor CAN limit), printing start jitter p50/p99/max and compute time per
+//! tick from the session's own statistics, then a divan benchmark of unpaced ticks.
+//! Figures go to docs/performance.md.
+//!
+//! Run: `cargo bench --bench runtime` (`PENDULUM_BENCH_SECONDS` changes the 2 s).
+
+#![allow(missing_docs, clippy::unwrap_used)]
+
+use divan::Bencher;
+use pendulum::config::Profile;
+use pendulum::controllers::build_controller;
+use pendulum::plant::State;
+use pendulum::runtime::{Command, LoopStats, SessionBuilder, SessionConfig};
+use pendulum::sim::motor::SimMotor;
+
+fn main() {
+    let seconds: f64 = std::env::var("PENDULUM_BENCH_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(2.0);
+    println!("paced control loop, simulated motor, energy-shaping-lqr, {seconds} s each");
+    println!(
+        "{:>8} {:>7} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>9}",
+        "rate_hz", "ticks", "rate", "jit_p50", "jit_p99", "jit_max", "cmp_p50", "cmp_p99", "overruns"
+    );
+    for rate_hz in [200.0, 1000.0, 4000.0] {
+        let s = paced(rate_hz, seconds);
+        let us = |v: f64| format!("{:.1}µs", v * 1e6);
+        println!(
+            "{:>8} {:>7} {:>10.1} {:>10} {:>10} {:>10} {:>10} {:>10} {:>9}",
+            rate_hz,
+            s.ticks,
+            s.rate_hz,
+            us(s.jitter_p50_s),
+            us(s.jitter_p99_s),
+            us(s.jitter_max_s),
+            us(s.compute_p50_s),
+            us(s.compute_p99_s),
+            s.overruns
+        );
+    }
+    divan::main();
+}
+
+fn session(rate_hz: f64, ticks: u64, fast: bool) -> LoopStats {
+    let profile = Profile::builtin_sim(&[format!("loop.rate_hz={rate_hz}").parse().unwrap()]).unwrap();
+    let motor = SimMotor::from_profile(&profile).unwrap().with_state(State::new(0.2, 0.0));
+    let (controller, _) = build_controller("energy-shaping-lqr", &profile).unwrap();
+    let mut b = SessionBuilder::new(SessionConfig::from_profile(&profile))
+        .at(0, Command::Arm)
+        .at(1, Command::Start)
+        .at(ticks, Command::Quit);
+    if fast {
+        b = b.fast();
+    }
+    b.spawn(Box::new(motor), controller).unwrap().join().unwrap().stats
+}
+
+fn paced(rate_hz: f64, seconds: f64) -> LoopStats {
+    session(rate_hz, (rate_hz * seconds) as u64, false)
+}
+
+/// 1000 unpaced ticks (thread start, arm, run, quit): the loop's own cost per tick.
+#[divan::bench]
+fn fast_session_1000_ticks(b: Bencher) {
+    b.bench(|| session(1000.0, 1000, true));
+}

@@ -1,0 +1,211 @@
+//! `pendulum run`: a whole headless session on the control thread — arm, run for the
+//! duration, stop, disable — paced in real time, or unpaced with `--fast`.
+//!
+//! The session is scheduled by tick (arm at 0, start at 1, stop after `duration`, disarm,
+//! quit), so a fast run and a paced run of the same inputs give the same samples. SIGINT,
+//! SIGTERM and SIGHUP trip the e-stop latch (cause `signal`); once the stop sequence has
+//! disabled the motor (or on a second signal) the session quits. Exit code 0 on a clean run,
+//! 1 on a fault, 2 on bad input. The CSV has `time,pos,vel,torque` (measured) then
+//! `des_pos,des_vel,des_tau,state`, one row per tick.
+
+use super::CliError;
+use super::common::{ProfileArgs, parse_seconds, parse_state, write_json};
+use crate::config::{MotorBackend, Profile};
+use crate::controllers::build_controller;
+use crate::plant::State;
+use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionHandle, SessionReport, Telemetry};
+use crate::sim::motor::SimMotor;
+use crate::traj::fmt_e18;
+use clap::Args;
+use serde_json::json;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Duration;
+
+/// Arguments of `pendulum run`.
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// Profile and overrides.
+    #[command(flatten)]
+    pub profile: ProfileArgs,
+    /// Controller: a preset name (file stem in controllers/), a preset path, or `none`.
+    #[arg(long, default_value = "none")]
+    pub controller: String,
+    /// How long the controller runs, s.
+    #[arg(long, default_value = "10", value_parser = parse_seconds)]
+    pub duration: f64,
+    /// No real-time pacing: run on simulated time as fast as possible.
+    #[arg(long)]
+    pub fast: bool,
+    /// Initial state THETA,OMEGA of the simulated pendulum (default: the profile's [sim] x0).
+    #[arg(long, value_parser = parse_state, allow_hyphen_values = true)]
+    pub x0: Option<State>,
+    /// Use the simulated motor even if the profile's backend is "can".
+    #[arg(long)]
+    pub sim: bool,
+    /// Write a JSON summary.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Write every sample as CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    pub csv: Option<PathBuf>,
+}
+
+/// Recorder queue length (a full queue drops samples and counts them).
+const RECORDER_CAPACITY: usize = 8192;
+
+/// Run `pendulum run`.
+pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
+    let profile = a.profile.load()?;
+    if profile.motor.backend == MotorBackend::Can && !a.sim {
+        return Err(CliError::Input(format!(
+            "profile '{}' has 'motor.backend' = \"can\", but the CAN hardware backend is not built yet \
+             (accepted: \"sim\"; or pass --sim to run on the simulated motor)",
+            profile.name
+        )));
+    }
+    let (controller, _) = build_controller(&a.controller, &profile).map_err(CliError::input)?;
+    let x0 = a.x0.unwrap_or(profile.sim.x0);
+    let motor = SimMotor::from_profile(&profile).map_err(CliError::input)?.with_state(x0);
+    let signal = Arc::new(AtomicUsize::new(0));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
+        signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
+    }
+    let cfg = SessionConfig::from_profile(&profile);
+    let n = cfg.ticks_for(a.duration);
+    let mut builder = SessionBuilder::new(SessionConfig { max_ticks: Some(n + 16), ..cfg })
+        .at(0, Command::Arm)
+        .at(1, Command::Start)
+        .at(n + 1, Command::Stop)
+        .at(n + 2, Command::Disarm)
+        .at(n + 4, Command::Quit);
+    if a.fast {
+        builder = builder.fast();
+    }
+    let rx = builder.recorder(RECORDER_CAPACITY);
+    let recorder = std::thread::Builder::new()
+        .name("pendulum-recorder".into())
+        .spawn(move || rx.iter().collect::<Vec<_>>())
+        .map_err(CliError::failed)?;
+    let handle = builder.spawn(Box::new(motor), controller).map_err(CliError::failed)?;
+    println!(
+        "running '{}' on profile '{}' for {} s at {} Hz{} (pid {})",
+        a.controller,
+        profile.name,
+        a.duration,
+        profile.loop_.rate_hz,
+        if a.fast { ", fast" } else { "" },
+        std::process::id()
+    );
+    let _ = std::io::stdout().flush();
+    supervise(&handle, &signal);
+    let report = handle.join().map_err(CliError::failed)?;
+    let samples = recorder.join().map_err(|_| CliError::Failed("the recorder thread panicked".into()))?;
+    if let Some(path) = &a.csv {
+        write_samples_csv(path, &samples)?;
+    }
+    let summary = summary_json(a, &profile, x0, &report, &samples);
+    if let Some(path) = &a.json {
+        write_json(path, &summary)?;
+    }
+    print_outcome(&report, samples.len())
+}
+
+/// Poll signals and the session; quit once a tripped session has disabled the motor.
+fn supervise(handle: &SessionHandle, signal: &AtomicUsize) {
+    let latch: EStopLatch = handle.estop_latch();
+    let mut signalled = false;
+    let mut quit_sent = false;
+    while !handle.is_finished() {
+        let sig = signal.swap(0, Ordering::SeqCst);
+        if sig != 0 {
+            if signalled {
+                // A second signal: quit now (the loop still sends zero torque and disables).
+                let _ = handle.send(Command::Quit);
+            }
+            latch.trip_signal(sig as i32);
+            signalled = true;
+        }
+        let t = handle.latest();
+        if !quit_sent && t.state.fault().is_some() && !t.motor_enabled {
+            let _ = handle.send(Command::Quit);
+            quit_sent = true;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+fn print_outcome(report: &SessionReport, samples: usize) -> Result<ExitCode, CliError> {
+    let s = &report.stats;
+    let fin = &report.last;
+    match report.fault {
+        None => {
+            println!(
+                "clean run: {samples} samples, final θ = {:.6} rad, θ̇ = {:.6} rad/s; jitter p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs; motor disabled",
+                fin.pos_rad,
+                fin.vel_rad_s,
+                s.jitter_p50_s * 1e6,
+                s.jitter_p99_s * 1e6,
+                s.jitter_max_s * 1e6
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(f) => {
+            eprintln!(
+                "fault: {f} at θ = {:.6} rad, θ̇ = {:.6} rad/s; motor disabled: {}",
+                fin.pos_rad, fin.vel_rad_s, report.motor_disabled
+            );
+            Ok(ExitCode::FAILURE)
+        }
+    }
+}
+
+fn summary_json(
+    a: &RunArgs,
+    profile: &Profile,
+    x0: State,
+    r: &SessionReport,
+    samples: &[Telemetry],
+) -> serde_json::Value {
+    let s = &r.stats;
+    let trips: Vec<_> = r.events.iter().filter(|e| matches!(e.kind, crate::runtime::EventKind::Trip(_))).collect();
+    json!({
+        "profile": profile.name,
+        "profile_hash": profile.hash(),
+        "controller": a.controller,
+        "backend": "sim",
+        "rate_hz": profile.loop_.rate_hz,
+        "duration_s": a.duration,
+        "fast": a.fast,
+        "x0": [x0.theta_rad, x0.omega_rad_s],
+        "samples": samples.len(),
+        "running_samples": samples.iter().filter(|t| t.state.is_running()).count(),
+        "final_state": [r.last.pos_rad, r.last.vel_rad_s],
+        "fault": r.fault.map(|f| f.as_str()),
+        "fault_detail": r.fault.map(|f| f.to_string()),
+        "trips": trips,
+        "session_state": r.state.as_str(),
+        "motor_disabled": r.motor_disabled,
+        "last_command_torque_nm": r.last_command.map_or(0.0, |c| c.torque_nm),
+        "dropped_samples": s.dropped_samples,
+        "loop": s,
+    })
+}
+
+/// Write the samples as CSV (`%.18e` numbers).
+pub fn write_samples_csv(path: &Path, samples: &[Telemetry]) -> Result<(), CliError> {
+    let mut out = String::with_capacity(samples.len() * 200 + 64);
+    out.push_str("time,pos,vel,torque,des_pos,des_vel,des_tau,state\n");
+    for t in samples {
+        for v in [t.time_s, t.pos_rad, t.vel_rad_s, t.torque_nm, t.des_pos_rad, t.des_vel_rad_s, t.des_torque_nm] {
+            out.push_str(&fmt_e18(v));
+            out.push(',');
+        }
+        out.push_str(t.state.as_str());
+        out.push('\n');
+    }
+    std::fs::write(path, out).map_err(|e| CliError::Failed(format!("{}: cannot write: {e}", path.display())))
+}

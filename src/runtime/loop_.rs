@@ -1,0 +1,292 @@
+//! One tick of the control loop, owned by the control thread.
+//!
+//! ```text
+//! e-stop latch → commands (scheduled, then queued) → exchange(command computed last tick)
+//!   → overrun and limit checks → controller (Running only) → clamp → next command → sample
+//! ```
+//! The reply to the command sent at tick k is the state at session time k·period (the motor
+//! reports, then the command acts for one period). Outside `Running` the command is zero
+//! torque; a missed reply also yields zero torque (stale input is never acted on). A trip
+//! replaces the pending command with zero torque and starts the [`StopSequence`].
+
+use super::clock::TickTiming;
+use super::config::SessionConfig;
+use super::estop::EStopLatch;
+use super::motor::{HwError, Motor, MotorState};
+use super::safety::{StopSequence, StopStep, check_reply, command_from_output};
+use super::state::{Command, EventKind, Fault, SessionEvent, SessionState};
+use super::telemetry::Telemetry;
+use crate::controllers::{ControlError, Controller, Measurement};
+use crate::hardware::MotorCommand;
+use crate::plant::{State, total_energy_j};
+use std::collections::VecDeque;
+use std::sync::mpsc::{Receiver, TryRecvError};
+
+/// Whether the loop goes on after a tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Flow {
+    /// Keep ticking; here is the tick's sample.
+    Continue(Telemetry),
+    /// Leave the loop (Quit, closed channel, tick limit).
+    Exit,
+}
+
+/// The loop's state: motor, controller, state machine, pending command.
+pub struct Runner {
+    pub(super) cfg: SessionConfig,
+    pub(super) motor: Box<dyn Motor>,
+    pub(super) controller: Box<dyn Controller>,
+    pub(super) estop: EStopLatch,
+    pub(super) rx: Receiver<Command>,
+    pub(super) schedule: VecDeque<(u64, Command)>,
+    pub(super) state: SessionState,
+    pub(super) motor_enabled: bool,
+    pub(super) pending: MotorCommand,
+    pub(super) last_sent: Option<MotorCommand>,
+    pub(super) stop: Option<StopSequence>,
+    pub(super) disable_after_exchange: bool,
+    pub(super) reset_controller: bool,
+    pub(super) last: MotorState,
+    pub(super) missed: u32,
+    pub(super) overruns_in_row: u32,
+    pub(super) tick: u64,
+    pub(super) run_start_tick: u64,
+    pub(super) events: Vec<SessionEvent>,
+    pub(super) quit: bool,
+}
+
+impl Runner {
+    /// A runner in `Disarmed` with the motor disabled.
+    pub fn new(
+        cfg: SessionConfig,
+        motor: Box<dyn Motor>,
+        controller: Box<dyn Controller>,
+        estop: EStopLatch,
+        rx: Receiver<Command>,
+        mut schedule: Vec<(u64, Command)>,
+    ) -> Self {
+        schedule.sort_by_key(|(tick, _)| *tick);
+        Self {
+            cfg,
+            motor,
+            controller,
+            estop,
+            rx,
+            schedule: schedule.into(),
+            state: SessionState::Disarmed,
+            motor_enabled: false,
+            pending: MotorCommand::ZERO,
+            last_sent: None,
+            stop: None,
+            disable_after_exchange: false,
+            reset_controller: false,
+            last: MotorState::default(),
+            missed: 0,
+            overruns_in_row: 0,
+            tick: 0,
+            run_start_tick: 0,
+            events: Vec::with_capacity(256),
+            quit: false,
+        }
+    }
+
+    /// Session time of tick `k`, s.
+    pub(super) fn time_of(&self, k: u64) -> f64 {
+        k as f64 * self.cfg.period_s
+    }
+
+    pub(super) fn log(&mut self, kind: EventKind) {
+        self.events.push(SessionEvent { tick: self.tick, time_s: self.time_of(self.tick), kind });
+    }
+
+    /// Run one tick.
+    pub fn tick(&mut self, timing: &TickTiming) -> Flow {
+        if self.estop.is_tripped() && self.state.fault().is_none() {
+            self.trip(self.estop.cause());
+        }
+        self.apply_commands();
+        if self.quit || self.cfg.max_ticks.is_some_and(|n| self.tick >= n) {
+            return Flow::Exit;
+        }
+        let reply = self.exchange();
+        if self.disable_after_exchange {
+            self.disable_after_exchange = false;
+            self.disable_motor();
+        }
+        self.check_overrun(timing);
+        if let Some(f) = reply.filter(|_| self.motor_enabled).and_then(|m| check_reply(&self.cfg.limits, &m)) {
+            self.trip(f);
+        }
+        self.pending = self.next_command(reply.is_some());
+        let sample = self.sample(timing);
+        self.tick += 1;
+        Flow::Continue(sample)
+    }
+
+    /// Drain the schedule (entries due by this tick), then the queue.
+    fn apply_commands(&mut self) {
+        while self.schedule.front().is_some_and(|(t, _)| *t <= self.tick) {
+            if let Some((_, cmd)) = self.schedule.pop_front() {
+                self.apply(cmd);
+            }
+        }
+        loop {
+            match self.rx.try_recv() {
+                Ok(cmd) => self.apply(cmd),
+                Err(TryRecvError::Empty) => break,
+                Err(TryRecvError::Disconnected) => {
+                    // Every handle is gone: nobody can stop the session any more.
+                    if self.schedule.is_empty() {
+                        self.quit = true;
+                    }
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Exchange the pending command; `None` when no usable reply came back.
+    fn exchange(&mut self) -> Option<MotorState> {
+        let cmd = self.pending;
+        self.last_sent = Some(cmd);
+        match self.motor.exchange(&cmd) {
+            Ok(m) => {
+                self.missed = 0;
+                self.last = m;
+                Some(m)
+            }
+            Err(HwError::MotorFault(code)) => {
+                self.trip(Fault::MotorError(code));
+                None
+            }
+            Err(_) => {
+                self.missed = self.missed.saturating_add(1);
+                if self.motor_enabled && self.missed >= self.cfg.limits.max_missed_replies {
+                    self.trip(Fault::MissedReplies);
+                }
+                None
+            }
+        }
+    }
+
+    fn check_overrun(&mut self, timing: &TickTiming) {
+        if !timing.overrun {
+            self.overruns_in_row = 0;
+            return;
+        }
+        self.overruns_in_row = self.overruns_in_row.saturating_add(1);
+        if self.motor_enabled && self.overruns_in_row > self.cfg.limits.max_overruns {
+            self.trip(Fault::Overrun);
+        }
+    }
+
+    /// Latch `fault` (the first cause wins), zero the pending command, start the stop.
+    pub(super) fn trip(&mut self, fault: Fault) {
+        if self.state.fault().is_some() {
+            return;
+        }
+        self.state = match fault {
+            Fault::EStop | Fault::Signal(_) => SessionState::EStop(fault),
+            other => SessionState::Fault(other),
+        };
+        self.log(EventKind::Trip(fault));
+        self.pending = MotorCommand::ZERO;
+        self.disable_after_exchange = false;
+        self.stop = self.motor_enabled.then(|| StopSequence::new(&self.cfg.limits, self.cfg.period_s));
+    }
+
+    /// The command for the next tick.
+    fn next_command(&mut self, have_reply: bool) -> MotorCommand {
+        if self.state.is_running() && have_reply {
+            let cmd = self.run_controller();
+            if self.state.is_running() {
+                return cmd;
+            }
+        }
+        match self.stop.as_mut().map(StopSequence::next_step) {
+            Some(StopStep::Send(cmd)) => cmd,
+            Some(StopStep::Disable) => {
+                self.stop = None;
+                self.disable_motor();
+                MotorCommand::ZERO
+            }
+            None => MotorCommand::ZERO,
+        }
+    }
+
+    fn run_controller(&mut self) -> MotorCommand {
+        let x = State::new(self.last.pos_rad, self.last.vel_rad_s);
+        if self.reset_controller {
+            self.reset_controller = false;
+            self.run_start_tick = self.tick;
+            self.controller.reset(&x);
+        }
+        let m = Measurement {
+            pos_rad: x.theta_rad,
+            vel_rad_s: x.omega_rad_s,
+            torque_nm: self.last.torque_nm,
+            time_s: self.time_of(self.tick - self.run_start_tick),
+        };
+        let result = match self.controller.control(&m) {
+            Ok(out) => command_from_output(&out, &self.cfg.gains),
+            Err(ControlError::NonFinite { .. }) => Err(Fault::ControllerNonFinite),
+            Err(_) => Err(Fault::ControllerError),
+        };
+        result.unwrap_or_else(|fault| {
+            self.trip(fault);
+            MotorCommand::ZERO
+        })
+    }
+
+    pub(super) fn disable_motor(&mut self) {
+        if let Err(e) = self.motor.disable() {
+            self.log(EventKind::MotorCallFailed(e.to_string()));
+        }
+        if self.motor_enabled {
+            self.motor_enabled = false;
+            self.log(EventKind::MotorDisabled);
+        }
+    }
+
+    fn sample(&self, timing: &TickTiming) -> Telemetry {
+        let m = &self.last;
+        let c = &self.pending;
+        Telemetry {
+            tick: self.tick,
+            time_s: self.time_of(self.tick),
+            pos_rad: m.pos_rad,
+            vel_rad_s: m.vel_rad_s,
+            torque_nm: m.torque_nm,
+            des_pos_rad: c.pos_rad,
+            des_vel_rad_s: c.vel_rad_s,
+            des_torque_nm: c.torque_nm,
+            kp: c.kp,
+            kd: c.kd,
+            energy_j: total_energy_j(&self.cfg.params, &State::new(m.pos_rad, m.vel_rad_s)),
+            controller: self.controller.active(),
+            state: self.state,
+            motor_enabled: self.motor_enabled,
+            missed_replies: self.missed,
+            period_error_s: timing.lateness_s,
+            compute_s: 0.0,
+            round_trip_s: m.round_trip_s,
+        }
+    }
+
+    /// After a panic inside a tick: latch `Panic` and count the tick.
+    pub fn on_panic(&mut self) {
+        self.trip(Fault::Panic);
+        self.tick += 1;
+    }
+
+    /// Every exit path: zero torque to an enabled motor, then disable (always).
+    pub fn shutdown(&mut self) {
+        if self.motor_enabled {
+            self.last_sent = Some(MotorCommand::ZERO);
+            if let Err(e) = self.motor.exchange(&MotorCommand::ZERO) {
+                self.log(EventKind::MotorCallFailed(e.to_string()));
+            }
+        }
+        self.disable_motor();
+    }
+}

@@ -1,0 +1,149 @@
+//! The safety envelope: limit checks, the torque clamp, and the stop sequence after a trip.
+//!
+//! * Checks on every reply while the motor is enabled: |θ̇| ≤ `max_velocity_rad_s`,
+//!   |θ| ≤ `max_position_rad` (multi-turn), no motor error code.
+//! * Every controller output becomes a command here: `None` position/velocity zero kp/kd (as
+//!   the reference motor loop), `None` torque is 0, NaN/inf anywhere trips, and the torque is
+//!   clamped to the profile's torque limit.
+//! * After a trip: one zero command (kp = kd = τ = 0), then `stop_damping_s` of damping
+//!   (kp 0, kd = `stop_damping_kd`, desired velocity 0, τ 0), then disable.
+
+use super::motor::MotorState;
+use super::state::Fault;
+use crate::config::SafetyLimits;
+use crate::controllers::Output;
+use crate::hardware::MotorCommand;
+
+/// The trip caused by a reply, if any (velocity first, then position, then motor code).
+pub fn check_reply(limits: &SafetyLimits, m: &MotorState) -> Option<Fault> {
+    // Written so that NaN trips as well.
+    let vel_ok = m.vel_rad_s.abs() <= limits.max_velocity_rad_s;
+    if !vel_ok {
+        return Some(Fault::VelocityLimit);
+    }
+    let pos_ok = m.pos_rad.abs() <= limits.max_position_rad;
+    if !pos_ok {
+        return Some(Fault::PositionLimit);
+    }
+    match m.error_code {
+        Some(code) if code != 0 => Some(Fault::MotorError(code)),
+        _ => None,
+    }
+}
+
+/// Motor-side gains used for controllers that ask for a position or velocity.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CommandGains {
+    /// kp, N·m/rad.
+    pub kp: f64,
+    /// kd, N·m·s/rad.
+    pub kd: f64,
+    /// Torque clamp, N·m.
+    pub torque_limit_nm: f64,
+}
+
+/// Turn a controller output into a clamped motor command, or the trip it causes.
+pub fn command_from_output(out: &Output, g: &CommandGains) -> Result<MotorCommand, Fault> {
+    let finite = |v: Option<f64>| v.is_none_or(f64::is_finite);
+    if !(finite(out.pos_rad) && finite(out.vel_rad_s) && finite(out.torque_nm)) {
+        return Err(Fault::ControllerNonFinite);
+    }
+    let (pos_rad, kp) = out.pos_rad.map_or((0.0, 0.0), |p| (p, g.kp));
+    let (vel_rad_s, kd) = out.vel_rad_s.map_or((0.0, 0.0), |v| (v, g.kd));
+    let torque_nm = out.torque_nm.unwrap_or(0.0).clamp(-g.torque_limit_nm, g.torque_limit_nm);
+    Ok(MotorCommand { pos_rad, vel_rad_s, kp, kd, torque_nm })
+}
+
+/// What the stop sequence wants this tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StopStep {
+    /// Send this command.
+    Send(MotorCommand),
+    /// The sequence is over: disable the motor.
+    Disable,
+}
+
+/// Zero torque, then kd-only damping for a number of ticks, then disable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StopSequence {
+    zero_sent: bool,
+    damping_ticks_left: u64,
+    damping_kd: f64,
+}
+
+impl StopSequence {
+    /// A stop with `stop_damping_s` of damping at `period_s`.
+    pub fn new(limits: &SafetyLimits, period_s: f64) -> Self {
+        Self {
+            zero_sent: false,
+            damping_ticks_left: (limits.stop_damping_s / period_s).round() as u64,
+            damping_kd: limits.stop_damping_kd,
+        }
+    }
+    /// The next step.
+    pub fn next_step(&mut self) -> StopStep {
+        if !self.zero_sent {
+            self.zero_sent = true;
+            StopStep::Send(MotorCommand::ZERO)
+        } else if self.damping_ticks_left > 0 {
+            self.damping_ticks_left -= 1;
+            StopStep::Send(MotorCommand { kd: self.damping_kd, ..MotorCommand::ZERO })
+        } else {
+            StopStep::Disable
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn limits() -> SafetyLimits {
+        SafetyLimits {
+            max_velocity_rad_s: 10.0,
+            max_position_rad: 5.0,
+            max_missed_replies: 3,
+            reply_timeout_s: 0.002,
+            max_overruns: 2,
+            stop_damping_kd: 0.5,
+            stop_damping_s: 0.02,
+        }
+    }
+
+    #[test]
+    fn reply_checks() {
+        let l = limits();
+        let ok = MotorState { pos_rad: 4.9, vel_rad_s: -9.9, ..Default::default() };
+        assert_eq!(check_reply(&l, &ok), None);
+        assert_eq!(check_reply(&l, &MotorState { vel_rad_s: 10.5, ..ok }), Some(Fault::VelocityLimit));
+        assert_eq!(check_reply(&l, &MotorState { pos_rad: -5.5, ..ok }), Some(Fault::PositionLimit));
+        assert_eq!(check_reply(&l, &MotorState { vel_rad_s: f64::NAN, ..ok }), Some(Fault::VelocityLimit));
+        assert_eq!(check_reply(&l, &MotorState { error_code: Some(2), ..ok }), Some(Fault::MotorError(2)));
+        assert_eq!(check_reply(&l, &MotorState { error_code: Some(0), ..ok }), None);
+    }
+
+    #[test]
+    fn outputs_become_clamped_commands() {
+        let g = CommandGains { kp: 3.0, kd: 0.2, torque_limit_nm: 2.5 };
+        let c = command_from_output(&Output::torque(9.0), &g).unwrap();
+        assert_eq!(c, MotorCommand { torque_nm: 2.5, ..MotorCommand::ZERO });
+        let out = Output { pos_rad: Some(1.0), vel_rad_s: None, torque_nm: None };
+        assert_eq!(
+            command_from_output(&out, &g).unwrap(),
+            MotorCommand { pos_rad: 1.0, kp: 3.0, ..MotorCommand::ZERO }
+        );
+        assert_eq!(command_from_output(&Output::torque(f64::NAN), &g), Err(Fault::ControllerNonFinite));
+        let inf = Output { vel_rad_s: Some(f64::INFINITY), ..Output::NONE };
+        assert_eq!(command_from_output(&inf, &g), Err(Fault::ControllerNonFinite));
+    }
+
+    #[test]
+    fn stop_sequence_zero_damp_disable() {
+        let mut s = StopSequence::new(&limits(), 0.01);
+        assert_eq!(s.next_step(), StopStep::Send(MotorCommand::ZERO));
+        let damp = StopStep::Send(MotorCommand { kd: 0.5, ..MotorCommand::ZERO });
+        assert_eq!(s.next_step(), damp);
+        assert_eq!(s.next_step(), damp);
+        assert_eq!(s.next_step(), StopStep::Disable);
+    }
+}

@@ -1,0 +1,191 @@
+//! Session states, fault causes, operator commands and the session event log.
+//!
+//! ```text
+//! Disarmed --Arm--> Armed --Start--> Running --Stop--> Stopped --Start--> Running
+//!    ^                |                 |                 |
+//!    +----Disarm------+-----------------+-----------------+
+//! any --trip--> Fault(cause) / EStop  --Reset (motor disabled, at rest)--> Disarmed
+//! ```
+//! Fault and EStop are latched: every command but `Reset` (and `Quit`) is refused there.
+
+use crate::controllers::Controller;
+use serde::Serialize;
+use std::fmt;
+
+/// Why the session tripped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Fault {
+    /// The operator's e-stop (latch or command).
+    EStop,
+    /// |θ̇| above `safety.max_velocity_rad_s`.
+    VelocityLimit,
+    /// |θ| (multi-turn) above `safety.max_position_rad`.
+    PositionLimit,
+    /// The controller produced NaN or ±inf.
+    ControllerNonFinite,
+    /// The controller returned an error.
+    ControllerError,
+    /// `safety.max_missed_replies` consecutive exchanges without a reply.
+    MissedReplies,
+    /// More than `safety.max_overruns` consecutive deadline overruns.
+    Overrun,
+    /// The motor reported this error code.
+    MotorError(u8),
+    /// The process received this signal (SIGINT, SIGTERM, SIGHUP).
+    Signal(i32),
+    /// A panic inside the loop (controller or motor code).
+    Panic,
+}
+
+impl Fault {
+    /// The snake_case cause used in JSON summaries, e.g. `velocity_limit`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Fault::EStop => "estop",
+            Fault::VelocityLimit => "velocity_limit",
+            Fault::PositionLimit => "position_limit",
+            Fault::ControllerNonFinite => "controller_non_finite",
+            Fault::ControllerError => "controller_error",
+            Fault::MissedReplies => "missed_replies",
+            Fault::Overrun => "overrun",
+            Fault::MotorError(_) => "motor_error",
+            Fault::Signal(_) => "signal",
+            Fault::Panic => "panic",
+        }
+    }
+}
+
+impl fmt::Display for Fault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Fault::MotorError(code) => write!(f, "motor_error (code {code})"),
+            Fault::Signal(sig) => write!(f, "signal ({sig})"),
+            other => f.write_str(other.as_str()),
+        }
+    }
+}
+
+/// The session state machine (latched faults).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SessionState {
+    /// Motor disabled.
+    #[default]
+    Disarmed,
+    /// Motor enabled, zero torque.
+    Armed,
+    /// The controller acts.
+    Running,
+    /// The controller stopped; motor enabled, zero torque.
+    Stopped,
+    /// Tripped: zero torque, damping stop, disable; latched until `Reset`.
+    Fault(Fault),
+    /// E-stopped (the cause is `Fault::EStop` or `Fault::Signal`); latched until `Reset`.
+    EStop(Fault),
+}
+
+impl SessionState {
+    /// Short name, e.g. `running`, `fault`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SessionState::Disarmed => "disarmed",
+            SessionState::Armed => "armed",
+            SessionState::Running => "running",
+            SessionState::Stopped => "stopped",
+            SessionState::Fault(_) => "fault",
+            SessionState::EStop(_) => "estop",
+        }
+    }
+    /// The latched cause, if any.
+    pub fn fault(self) -> Option<Fault> {
+        match self {
+            SessionState::Fault(f) | SessionState::EStop(f) => Some(f),
+            _ => None,
+        }
+    }
+    /// Whether the motor may be commanded non-zero torque in this state.
+    pub fn is_running(self) -> bool {
+        self == SessionState::Running
+    }
+}
+
+/// An operator command to the control thread.
+pub enum Command {
+    /// Disarmed → Armed: enable the motor (zero torque).
+    Arm,
+    /// Armed/Stopped → Running: reset the controller at the measured state and let it act.
+    Start,
+    /// Running → Stopped: zero torque, motor stays enabled.
+    Stop,
+    /// Armed/Running/Stopped → Disarmed: zero torque, then disable.
+    Disarm,
+    /// Trip the e-stop (same as [`super::SessionHandle::estop`], but through the queue).
+    EStop,
+    /// Fault/EStop → Disarmed, only with the motor disabled and the pendulum at rest.
+    Reset,
+    /// Replace the controller between two ticks; `String` is the name recorded in the log.
+    SwitchController(Box<dyn Controller>, String),
+    /// Simulated motor only: an external torque, N·m, for a duration, s.
+    Perturb(f64, f64),
+    /// End the session: zero torque, disable, exit the thread.
+    Quit,
+}
+
+impl Command {
+    /// Short name for the event log.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Command::Arm => "arm",
+            Command::Start => "start",
+            Command::Stop => "stop",
+            Command::Disarm => "disarm",
+            Command::EStop => "estop",
+            Command::Reset => "reset",
+            Command::SwitchController(..) => "switch_controller",
+            Command::Perturb(..) => "perturb",
+            Command::Quit => "quit",
+        }
+    }
+}
+
+impl fmt::Debug for Command {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Command::SwitchController(_, name) => write!(f, "SwitchController({name})"),
+            Command::Perturb(t, d) => write!(f, "Perturb({t} N·m, {d} s)"),
+            other => f.write_str(other.name()),
+        }
+    }
+}
+
+/// What happened in a session, for the log.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EventKind {
+    /// A command was applied.
+    Accepted(&'static str),
+    /// A command was refused in the current state.
+    Refused(&'static str, &'static str),
+    /// The controller was switched to this name.
+    Switched(String),
+    /// A trip with its cause.
+    Trip(Fault),
+    /// The motor was enabled.
+    MotorEnabled,
+    /// The motor was disabled.
+    MotorDisabled,
+    /// A motor call failed (message).
+    MotorCallFailed(String),
+}
+
+/// One entry in the session event log.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SessionEvent {
+    /// Tick number.
+    pub tick: u64,
+    /// Session time, s.
+    pub time_s: f64,
+    /// What happened.
+    pub kind: EventKind,
+}

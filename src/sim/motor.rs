@@ -1,0 +1,283 @@
+//! The simulated pendulum behind the [`Motor`] trait.
+//!
+//! Each exchange is one loop period: the motor replies with its current state (optionally
+//! quantised like the CAN reply and delayed by `reply_delay_ticks` periods), then applies the
+//! firmware's MIT law for the period,
+//!
+//! ```text
+//! τ = clamp(kp·(p_des − p) + kd·(v_des − v) + τ_ff, ±t_max)      (re-evaluated every substep)
+//! ```
+//! with the plant's own torque limit applied inside the dynamics, integrating `substeps`
+//! steps of the profile's integrator. Outside motor mode commands are ignored (τ = 0), as
+//! the firmware does. Every command and enable/disable lands in a shared [`MotorLog`];
+//! [`SimFaults`] drop replies or report an error code from a given exchange on.
+
+use super::integrator::Integrator;
+use crate::config::Profile;
+use crate::hardware::{MotorCommand, MotorSpec, quantize_reply};
+use crate::plant::{PendulumParams, State};
+use crate::runtime::{HwError, Motor, MotorState};
+use std::collections::VecDeque;
+use std::sync::{Arc, Mutex, PoisonError};
+
+/// One thing the simulated motor saw.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MotorEvent {
+    /// `enable()`.
+    Enable,
+    /// A command, and whether it was applied (motor enabled).
+    Command {
+        /// The command.
+        cmd: MotorCommand,
+        /// False when ignored outside motor mode.
+        applied: bool,
+    },
+    /// `disable()`.
+    Disable,
+}
+
+/// The shared log of a simulated motor.
+#[derive(Debug, Clone, Default)]
+pub struct MotorLog(Arc<Mutex<Vec<MotorEvent>>>);
+
+impl MotorLog {
+    fn push(&self, e: MotorEvent) {
+        self.0.lock().unwrap_or_else(PoisonError::into_inner).push(e);
+    }
+    /// A copy of everything so far.
+    pub fn events(&self) -> Vec<MotorEvent> {
+        self.0.lock().unwrap_or_else(PoisonError::into_inner).clone()
+    }
+    /// The commands only.
+    pub fn commands(&self) -> Vec<MotorCommand> {
+        self.events()
+            .into_iter()
+            .filter_map(|e| if let MotorEvent::Command { cmd, .. } = e { Some(cmd) } else { None })
+            .collect()
+    }
+}
+
+/// Fault injection for tests (exchange numbers are 0-based).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SimFaults {
+    /// From this exchange on, no reply.
+    pub drop_replies_from: Option<u64>,
+    /// From this exchange on, replies carry this error code.
+    pub error_code_from: Option<(u64, u8)>,
+}
+
+/// The simulated motor and pendulum.
+#[derive(Debug)]
+pub struct SimMotor {
+    plant: PendulumParams,
+    spec: &'static MotorSpec,
+    integrator: Integrator,
+    substeps: u32,
+    period_s: f64,
+    quantize: bool,
+    x: State,
+    applied_torque_nm: f64,
+    enabled: bool,
+    exchanges: u64,
+    delayed: VecDeque<MotorState>,
+    delay_ticks: usize,
+    perturb_nm: f64,
+    perturb_ticks_left: u64,
+    faults: SimFaults,
+    log: MotorLog,
+}
+
+impl SimMotor {
+    /// The profile's simulated motor (`[sim]`, `[pendulum]`, `[loop]`), starting at its `x0`.
+    pub fn from_profile(profile: &Profile) -> Result<Self, HwError> {
+        let spec =
+            profile.motor_spec().ok_or_else(|| HwError::Bus(format!("unknown motor '{}'", profile.motor.model)))?;
+        let s = &profile.sim;
+        Ok(Self {
+            plant: profile.pendulum,
+            spec,
+            integrator: s.integrator,
+            substeps: s.substeps.max(1),
+            period_s: profile.loop_.period_s(),
+            quantize: s.quantize,
+            x: s.x0,
+            applied_torque_nm: 0.0,
+            enabled: false,
+            exchanges: 0,
+            delayed: VecDeque::with_capacity(s.reply_delay_ticks as usize + 1),
+            delay_ticks: s.reply_delay_ticks as usize,
+            perturb_nm: 0.0,
+            perturb_ticks_left: 0,
+            faults: SimFaults::default(),
+            log: MotorLog::default(),
+        })
+    }
+    /// Start at `x0` instead of the profile's.
+    pub fn with_state(mut self, x0: State) -> Self {
+        self.x = x0;
+        self
+    }
+    /// Inject faults.
+    pub fn with_faults(mut self, faults: SimFaults) -> Self {
+        self.faults = faults;
+        self
+    }
+    /// The shared log (clone it before handing the motor to a session).
+    pub fn log(&self) -> MotorLog {
+        self.log.clone()
+    }
+    /// The true plant state.
+    pub fn state(&self) -> State {
+        self.x
+    }
+
+    fn firmware_torque_nm(&self, cmd: &MotorCommand, x: &State) -> f64 {
+        if !self.enabled {
+            return 0.0;
+        }
+        let t = cmd.kp * (cmd.pos_rad - x.theta_rad) + cmd.kd * (cmd.vel_rad_s - x.omega_rad_s) + cmd.torque_nm;
+        t.clamp(-self.spec.t_max_nm, self.spec.t_max_nm)
+    }
+
+    /// What the host reads for the current state (quantised when configured).
+    fn reply_now(&self) -> MotorState {
+        let (mut p, mut v, mut t) = (self.x.theta_rad, self.x.omega_rad_s, self.applied_torque_nm);
+        if self.quantize {
+            let (qp, qv, qt) = quantize_reply(p, v, t, self.spec);
+            // The 16-bit position wraps; keep the multi-turn angle as the host unwraps it.
+            let wrap_rad = 65536.0 * self.spec.pos_lsb_rad();
+            p = qp + ((p - qp) / wrap_rad).round() * wrap_rad;
+            (v, t) = (qv, qt);
+        }
+        MotorState {
+            pos_rad: p,
+            vel_rad_s: v,
+            torque_nm: t,
+            temperature_c: Some(25.0),
+            error_code: Some(0),
+            round_trip_s: 0.0,
+        }
+    }
+
+    fn advance(&mut self, cmd: &MotorCommand) {
+        let h = self.period_s / f64::from(self.substeps);
+        let ext = if self.perturb_ticks_left > 0 { self.perturb_nm } else { 0.0 };
+        self.perturb_ticks_left = self.perturb_ticks_left.saturating_sub(1);
+        for _ in 0..self.substeps {
+            let tau = self.firmware_torque_nm(cmd, &self.x);
+            self.applied_torque_nm = tau;
+            self.x = self.integrator.step(&self.plant, &self.x, tau + ext, h);
+        }
+    }
+}
+
+impl Motor for SimMotor {
+    fn enable(&mut self) -> Result<(), HwError> {
+        self.enabled = true;
+        self.log.push(MotorEvent::Enable);
+        Ok(())
+    }
+
+    fn exchange(&mut self, cmd: &MotorCommand) -> Result<MotorState, HwError> {
+        self.log.push(MotorEvent::Command { cmd: *cmd, applied: self.enabled });
+        let now = self.reply_now();
+        if self.delayed.is_empty() {
+            self.delayed.extend(std::iter::repeat_n(now, self.delay_ticks));
+        }
+        self.delayed.push_back(now);
+        let mut reply = self.delayed.pop_front().unwrap_or(now);
+        self.advance(cmd);
+        let n = self.exchanges;
+        self.exchanges += 1;
+        if self.faults.drop_replies_from.is_some_and(|from| n >= from) {
+            return Err(HwError::NoReply);
+        }
+        if let Some((_, code)) = self.faults.error_code_from.filter(|(from, _)| n >= *from) {
+            reply.error_code = Some(code);
+        }
+        Ok(reply)
+    }
+
+    fn disable(&mut self) -> Result<(), HwError> {
+        self.enabled = false;
+        self.applied_torque_nm = 0.0;
+        self.log.push(MotorEvent::Disable);
+        Ok(())
+    }
+
+    fn perturb(&mut self, torque_nm: f64, duration_s: f64) -> bool {
+        self.perturb_nm = torque_nm;
+        self.perturb_ticks_left = (duration_s / self.period_s).round() as u64;
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn profile(set: &[&str]) -> Profile {
+        let o: Vec<_> = set.iter().map(|s| s.parse().unwrap()).collect();
+        Profile::builtin_sim(&o).unwrap()
+    }
+
+    #[test]
+    fn ignores_commands_until_enabled_and_logs_them() {
+        let mut m = SimMotor::from_profile(&profile(&[])).unwrap();
+        let log = m.log();
+        let r = m.exchange(&MotorCommand::torque(1.0)).unwrap();
+        assert_eq!(r.pos_rad, 0.0);
+        assert_eq!(m.state(), State::new(0.0, 0.0), "a disabled motor applies no torque");
+        m.enable().unwrap();
+        m.exchange(&MotorCommand::torque(1.0)).unwrap();
+        assert!(m.state().omega_rad_s > 0.0);
+        m.disable().unwrap();
+        m.disable().unwrap();
+        let ev = log.events();
+        assert_eq!(ev.len(), 5);
+        assert_eq!(ev[0], MotorEvent::Command { cmd: MotorCommand::torque(1.0), applied: false });
+        assert_eq!(ev[1], MotorEvent::Enable);
+        assert_eq!(ev[4], MotorEvent::Disable);
+    }
+
+    #[test]
+    fn matches_the_integrator_for_pure_torque() {
+        let p = profile(&[]);
+        let mut m = SimMotor::from_profile(&p).unwrap().with_state(State::new(1.0, 0.0));
+        m.enable().unwrap();
+        let r = m.exchange(&MotorCommand::torque(0.3)).unwrap();
+        assert_eq!(r.pos_rad, 1.0, "the reply is the state before the period");
+        let expect = Integrator::Rk4.step(&p.pendulum, &State::new(1.0, 0.0), 0.3, p.loop_.period_s());
+        assert_eq!(m.state(), expect);
+    }
+
+    #[test]
+    fn delay_quantisation_and_faults() {
+        let p = profile(&["sim.reply_delay_ticks=2", "sim.quantize=true"]);
+        let mut m = SimMotor::from_profile(&p)
+            .unwrap()
+            .with_state(State::new(30.0, 0.0))
+            .with_faults(SimFaults { drop_replies_from: Some(4), error_code_from: Some((3, 6)) });
+        m.enable().unwrap();
+        let first = m.exchange(&MotorCommand::ZERO).unwrap();
+        assert!((first.pos_rad - 30.0).abs() < 1e-3, "multi-turn position survives the 16-bit wrap: {}", first.pos_rad);
+        assert_eq!(m.exchange(&MotorCommand::ZERO).unwrap().pos_rad, first.pos_rad);
+        assert_eq!(m.exchange(&MotorCommand::ZERO).unwrap().pos_rad, first.pos_rad, "two ticks of delay");
+        assert_eq!(m.exchange(&MotorCommand::ZERO).unwrap().error_code, Some(6));
+        assert_eq!(m.exchange(&MotorCommand::ZERO), Err(HwError::NoReply));
+    }
+
+    #[test]
+    fn kd_only_command_damps() {
+        let p = profile(&[]);
+        let energy = |kd: f64| {
+            let mut m = SimMotor::from_profile(&p).unwrap().with_state(State::new(0.0, 5.0));
+            m.enable().unwrap();
+            for _ in 0..200 {
+                m.exchange(&MotorCommand { kd, ..MotorCommand::ZERO }).unwrap();
+            }
+            crate::plant::total_energy_j(&p.pendulum, &m.state())
+        };
+        assert!(energy(0.5) < 0.2 * energy(0.0), "{} vs {}", energy(0.5), energy(0.0));
+    }
+}
