@@ -16,6 +16,11 @@ pub mod motors;
 pub mod multiturn;
 pub mod protocol;
 pub mod reply;
+pub mod socketcan_bus;
+pub mod transport;
+pub mod virtual_bus;
+pub mod virtual_motor;
+pub mod driver;
 
 pub use motors::{MotorSpec, ReplyId, SpecError};
 pub use multiturn::MultiTurn;

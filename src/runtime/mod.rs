@@ -1,1 +1,3 @@
-//! The session runtime (under construction).
+//! The session runtime.
+
+pub mod motor;
