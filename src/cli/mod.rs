@@ -3,7 +3,9 @@
 pub mod common;
 pub mod controllers;
 pub mod demo;
+pub mod motor;
 pub mod sim;
+pub mod virtual_motor;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -26,6 +28,10 @@ pub enum Command {
     Controllers(controllers::ControllersArgs),
     /// The headless demo run when no subcommand is given.
     Demo(demo::DemoArgs),
+    /// Encode MIT commands and decode motor replies (bench debugging).
+    Motor(motor::MotorArgs),
+    /// Emulate the AK80-6 and its pendulum on a (v)CAN interface.
+    VirtualMotor(virtual_motor::VirtualMotorArgs),
 }
 
 /// Parse arguments, run, and map errors to exit codes (2: bad input, 1: failure).
@@ -35,6 +41,8 @@ pub fn main() -> ExitCode {
         Some(Command::Sim(a)) => sim::run(&a),
         Some(Command::Controllers(a)) => controllers::run(&a),
         Some(Command::Demo(a)) => demo::run(&a),
+        Some(Command::Motor(a)) => motor::run(&a),
+        Some(Command::VirtualMotor(a)) => virtual_motor::run(&a),
         None => demo::run(&demo::DemoArgs::default()),
     };
     match result {

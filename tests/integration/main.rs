@@ -7,6 +7,7 @@ mod closed_loop;
 mod fixtures;
 mod golden;
 mod profiles;
+mod vcan;
 
 /// Path inside the repository.
 pub fn repo(path: &str) -> std::path::PathBuf {
