@@ -3,8 +3,10 @@
 pub mod common;
 pub mod controllers;
 pub mod demo;
+pub mod motor;
 pub mod run;
 pub mod sim;
+pub mod virtual_motor;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -29,6 +31,10 @@ pub enum Command {
     Demo(demo::DemoArgs),
     /// Run a whole headless session: arm, run, stop, disable.
     Run(run::RunArgs),
+    /// Encode MIT commands and decode motor replies (bench debugging).
+    Motor(motor::MotorArgs),
+    /// Emulate the AK80-6 and its pendulum on a (v)CAN interface.
+    VirtualMotor(virtual_motor::VirtualMotorArgs),
 }
 
 /// Parse arguments, run, and map errors to exit codes (2: bad input, 1: failure).
@@ -39,6 +45,8 @@ pub fn main() -> ExitCode {
         Some(Command::Controllers(a)) => controllers::run(&a),
         Some(Command::Demo(a)) => demo::run(&a),
         Some(Command::Run(a)) => run::run(&a),
+        Some(Command::Motor(a)) => motor::run(&a),
+        Some(Command::VirtualMotor(a)) => virtual_motor::run(&a),
         None => demo::run(&demo::DemoArgs::default()),
     };
     match result {

@@ -62,10 +62,18 @@ fn spec(name: &str) -> Result<&'static MotorSpec, CliError> {
 
 /// Parse hex bytes, ignoring spaces, colons and an optional 0x prefix per group.
 pub fn parse_hex(parts: &[String]) -> Result<Vec<u8>, CliError> {
-    let joined: String =
-        parts.iter().map(|p| p.trim_start_matches("0x")).collect::<String>().chars().filter(|c| !matches!(c, ' ' | ':' | '-' | ',')).collect();
-    if joined.len() % 2 != 0 || !joined.chars().all(|c| c.is_ascii_hexdigit()) {
-        return Err(CliError::Input(format!("'{}' is not a sequence of hex bytes (e.g. 01 85 20 80 07 FF)", parts.join(" "))));
+    let joined: String = parts
+        .iter()
+        .map(|p| p.trim_start_matches("0x"))
+        .collect::<String>()
+        .chars()
+        .filter(|c| !matches!(c, ' ' | ':' | '-' | ','))
+        .collect();
+    if !joined.len().is_multiple_of(2) || !joined.chars().all(|c| c.is_ascii_hexdigit()) {
+        return Err(CliError::Input(format!(
+            "'{}' is not a sequence of hex bytes (e.g. 01 85 20 80 07 FF)",
+            parts.join(" ")
+        )));
     }
     (0..joined.len()).step_by(2).map(|i| u8::from_str_radix(&joined[i..i + 2], 16).map_err(CliError::input)).collect()
 }
@@ -91,7 +99,8 @@ pub fn run(a: &MotorArgs) -> Result<ExitCode, CliError> {
                     eprintln!("note: {name} = {x} is outside 0…{max} of {} and is clamped", s.name);
                 }
             }
-            let bytes = encode_command(&MotorCommand { pos_rad: *p, vel_rad_s: *v, kp: *kp, kd: *kd, torque_nm: *tau }, s);
+            let bytes =
+                encode_command(&MotorCommand { pos_rad: *p, vel_rad_s: *v, kp: *kp, kd: *kd, torque_nm: *tau }, s);
             println!("{}", bytes.iter().map(|b| format!("{b:02X}")).collect::<Vec<_>>().join(" "));
         }
         MotorAction::Decode { hex, motor, json } => {
@@ -105,7 +114,10 @@ pub fn run(a: &MotorArgs) -> Result<ExitCode, CliError> {
                 });
                 println!("{v}");
             } else {
-                print!("motor {}  pos {:.6} rad  vel {:.6} rad/s  torque {:.6} N·m", r.motor_id, r.pos_rad, r.vel_rad_s, r.torque_nm);
+                print!(
+                    "motor {}  pos {:.6} rad  vel {:.6} rad/s  torque {:.6} N·m",
+                    r.motor_id, r.pos_rad, r.vel_rad_s, r.torque_nm
+                );
                 if let (Some(t), Some(f)) = (r.temperature_c, r.fault()) {
                     print!("  temperature {t:.0} °C  error {f}");
                 }

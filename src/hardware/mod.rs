@@ -12,10 +12,15 @@
 //! bit. Everything here is pure: transports and the driver live elsewhere. See
 //! `docs/hardware.md`.
 
+pub mod driver;
 pub mod motors;
 pub mod multiturn;
 pub mod protocol;
 pub mod reply;
+pub mod socketcan_bus;
+pub mod transport;
+pub mod virtual_bus;
+pub mod virtual_motor;
 
 pub use motors::{MotorSpec, ReplyId, SpecError};
 pub use multiturn::MultiTurn;

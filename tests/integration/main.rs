@@ -8,6 +8,7 @@ mod fixtures;
 mod golden;
 mod profiles;
 mod runtime;
+mod vcan;
 
 /// Path inside the repository.
 pub fn repo(path: &str) -> std::path::PathBuf {
