@@ -12,7 +12,9 @@ use super::CliError;
 use super::common::{ProfileArgs, parse_seconds, parse_state, write_json};
 use crate::config::{MotorBackend, Profile};
 use crate::controllers::build_controller;
+use crate::hardware::backend::open_can_motor;
 use crate::plant::State;
+use crate::runtime::motor::Motor;
 use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionHandle, SessionReport, Telemetry};
 use crate::sim::motor::SimMotor;
 use crate::traj::fmt_e18;
@@ -60,16 +62,21 @@ const RECORDER_CAPACITY: usize = 8192;
 /// Run `pendulum run`.
 pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     let profile = a.profile.load()?;
-    if profile.motor.backend == MotorBackend::Can && !a.sim {
-        return Err(CliError::Input(format!(
-            "profile '{}' has 'motor.backend' = \"can\", but the CAN hardware backend is not built yet \
-             (accepted: \"sim\"; or pass --sim to run on the simulated motor)",
-            profile.name
-        )));
-    }
     let (controller, _) = build_controller(&a.controller, &profile).map_err(CliError::input)?;
     let x0 = a.x0.unwrap_or(profile.sim.x0);
-    let motor = SimMotor::from_profile(&profile).map_err(CliError::input)?.with_state(x0);
+    let on_hardware = profile.motor.backend == MotorBackend::Can && !a.sim;
+    if on_hardware && (a.fast || a.x0.is_some()) {
+        return Err(CliError::Input(
+            "--fast and --x0 need the simulated motor (the profile's backend is \"can\"; add --sim)".into(),
+        ));
+    }
+    let motor: Box<dyn Motor> = if on_hardware {
+        Box::new(open_can_motor(&profile).map_err(|e| {
+            CliError::Failed(format!("{e} (motor {} on {})", profile.motor.can_id, profile.motor.interface))
+        })?)
+    } else {
+        Box::new(SimMotor::from_profile(&profile).map_err(CliError::input)?.with_state(x0))
+    };
     let signal = Arc::new(AtomicUsize::new(0));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
         signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
@@ -90,7 +97,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
         .name("pendulum-recorder".into())
         .spawn(move || rx.iter().collect::<Vec<_>>())
         .map_err(CliError::failed)?;
-    let handle = builder.spawn(Box::new(motor), controller).map_err(CliError::failed)?;
+    let handle = builder.spawn(motor, controller).map_err(CliError::failed)?;
     println!(
         "running '{}' on profile '{}' for {} s at {} Hz{} (pid {})",
         a.controller,

@@ -87,6 +87,15 @@ pub fn run(a: &VirtualMotorArgs) -> Result<ExitCode, CliError> {
     }
     eprintln!("virtual {} (id {}) on {iface}: serving", spec.name, profile.motor.can_id);
     vm.serve(&mut bus, Clocking::RealTime, &stop).map_err(CliError::failed)?;
-    eprintln!("virtual motor: {} frames served, final θ = {:.4} rad", vm.frames(), vm.state().theta_rad);
+    let c = vm.stored_command();
+    eprintln!(
+        "virtual motor: {} frames served, final θ = {:.4} rad, motor mode {}, stored command kp {:.3} kd {:.3} τ {:.4}",
+        vm.frames(),
+        vm.state().theta_rad,
+        if vm.motor_mode() { "ON" } else { "off" },
+        c.kp,
+        c.kd,
+        c.torque_nm
+    );
     Ok(ExitCode::SUCCESS)
 }

@@ -12,6 +12,7 @@
 //! bit. Everything here is pure: transports and the driver live elsewhere. See
 //! `docs/hardware.md`.
 
+pub mod backend;
 pub mod driver;
 pub mod motors;
 pub mod multiturn;

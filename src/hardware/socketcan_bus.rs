@@ -90,7 +90,9 @@ impl CanTransport for SocketCanBus {
             Ok(CanFrame::Data(d)) => Ok(Some(Frame::new(d.raw_id() as u16, d.data()))),
             Ok(CanFrame::Remote(_)) => Ok(None),
             Ok(CanFrame::Error(e)) => Err(error_of(e.into_error())),
-            Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => Ok(None),
+            Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted) => {
+                Ok(None)
+            }
             Err(e) => Err(self.io(&e)),
         }
     }

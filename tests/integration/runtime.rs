@@ -457,11 +457,24 @@ fn cli_run_fast_clean_and_faulted() {
 }
 
 #[test]
-fn cli_run_refuses_the_can_backend_without_sim() {
+fn cli_run_on_a_can_profile_needs_the_bus_or_sim() {
     let profile = repo("profiles/dfki-bench.toml");
     let o = pendulum(&["run", "--fast", "--duration", "0.1", "--profile", profile.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("not built yet"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("need the simulated motor"));
+    // a CAN interface that does not exist: a clear failure naming it, nothing armed
+    let o = pendulum(&[
+        "run",
+        "--duration",
+        "0.1",
+        "--profile",
+        profile.to_str().unwrap(),
+        "--set",
+        "motor.interface=nocan7",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("nocan7") && err.contains("motor 1"), "{err}");
     let o = pendulum(&["run", "--fast", "--duration", "0.1", "--sim", "--profile", profile.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -48,16 +48,23 @@ fn socketcan_path_inside_the_vcan_vm() {
     let text = format!("{}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     println!("{text}");
     assert!(out.status.success(), "tests inside the VM failed:\n{text}");
-    assert!(text.contains("2 passed"), "both inner tests ran:\n{text}");
+    assert!(text.contains("4 passed"), "all inner tests ran:\n{text}");
+}
+
+fn bin() -> String {
+    std::env::var("PENDULUM_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_pendulum").into())
 }
 
 fn virtual_motor(extra: &[&str]) -> Child {
-    let bin = std::env::var("PENDULUM_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_pendulum").into());
-    let child = Command::new(bin)
+    virtual_motor_with(extra, Stdio::inherit())
+}
+
+fn virtual_motor_with(extra: &[&str], stderr: Stdio) -> Child {
+    let child = Command::new(bin())
         .args(["virtual-motor", "--iface", "vcan0", "--duration", "60"])
         .args(extra)
         .stdout(Stdio::null())
-        .stderr(Stdio::inherit())
+        .stderr(stderr)
         .spawn()
         .unwrap();
     std::thread::sleep(Duration::from_millis(500));
@@ -119,4 +126,61 @@ fn inside_vm_faults_surface_over_socketcan() {
     let _ = m.disable();
     vm.kill().ok();
     vm.wait().ok();
+}
+
+const CAN_PROFILE: [&str; 4] = ["--set", "motor.backend=can", "--set", "motor.interface=vcan0"];
+
+/// Stop the emulator (SIGTERM) and return what it printed: its final stored command.
+fn stop_emulator(vm: Child) -> String {
+    let _ = Command::new("kill").args(["-TERM", &vm.id().to_string()]).status();
+    let out = vm.wait_with_output().unwrap();
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+#[ignore = "runs inside the vcan VM (see socketcan_path_inside_the_vcan_vm)"]
+fn inside_vm_whole_session_swings_up_over_socketcan() {
+    let vm = virtual_motor_with(&[], Stdio::piped());
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("s.json");
+    let out = Command::new(bin())
+        .args(["run", "--controller", "energy-shaping-lqr", "--duration", "6", "--json", json.to_str().unwrap()])
+        .args(CAN_PROFILE)
+        .output()
+        .unwrap();
+    let log = stop_emulator(vm);
+    println!("{}{}\n{log}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    println!("session over vcan: fault {}, final {}, loop {}", s["fault"], s["final_state"], s["loop"]);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(s["fault"].is_null());
+    assert_eq!(s["motor_disabled"], true);
+    assert!(
+        log.contains("motor mode off") && log.contains("τ 0.00"),
+        "the emulator ends disabled with a zero command: {log}"
+    );
+}
+
+#[test]
+#[ignore = "runs inside the vcan VM (see socketcan_path_inside_the_vcan_vm)"]
+fn inside_vm_sigterm_disables_the_motor_over_socketcan() {
+    let vm = virtual_motor_with(&[], Stdio::piped());
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("s.json");
+    let child = Command::new(bin())
+        .args(["run", "--controller", "energy-shaping", "--duration", "30", "--json", json.to_str().unwrap()])
+        .args(CAN_PROFILE)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
+    let out = child.wait_with_output().unwrap();
+    let log = stop_emulator(vm);
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(s["fault"], "signal");
+    assert_eq!(s["motor_disabled"], true);
+    assert!(log.contains("motor mode off") && log.contains("τ 0.00"), "{log}");
 }
