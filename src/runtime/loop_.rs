@@ -53,6 +53,8 @@ pub struct Runner {
     pub(super) run_start_tick: u64,
     pub(super) events: Vec<SessionEvent>,
     pub(super) quit: bool,
+    /// Live event subscriber (the console's log); full queue → the event is only kept locally.
+    pub(super) event_tx: Option<std::sync::mpsc::SyncSender<SessionEvent>>,
 }
 
 impl Runner {
@@ -87,6 +89,7 @@ impl Runner {
             run_start_tick: 0,
             events: Vec::with_capacity(256),
             quit: false,
+            event_tx: None,
         }
     }
 
@@ -96,7 +99,11 @@ impl Runner {
     }
 
     pub(super) fn log(&mut self, kind: EventKind) {
-        self.events.push(SessionEvent { tick: self.tick, time_s: self.time_of(self.tick), kind });
+        let event = SessionEvent { tick: self.tick, time_s: self.time_of(self.tick), kind };
+        if let Some(tx) = &self.event_tx {
+            let _ = tx.try_send(event.clone());
+        }
+        self.events.push(event);
     }
 
     /// Run one tick.

@@ -61,6 +61,7 @@ pub struct SessionBuilder {
     clock: Box<dyn Clock>,
     schedule: Vec<(u64, Command)>,
     recorder: Option<SyncSender<Telemetry>>,
+    events: Option<SyncSender<SessionEvent>>,
     estop: EStopLatch,
 }
 
@@ -68,7 +69,7 @@ impl SessionBuilder {
     /// A paced session (real clock at the configured period).
     pub fn new(cfg: SessionConfig) -> Self {
         let clock = Box::new(RealClock::new(cfg.period_s));
-        Self { cfg, clock, schedule: Vec::new(), recorder: None, estop: EStopLatch::new() }
+        Self { cfg, clock, schedule: Vec::new(), recorder: None, events: None, estop: EStopLatch::new() }
     }
     /// Run unpaced on simulated time.
     pub fn fast(self) -> Self {
@@ -95,11 +96,18 @@ impl SessionBuilder {
         self.recorder = Some(tx);
         rx
     }
+    /// Subscribe to the event log live (arm, switch, trips, …), through a queue of `capacity`.
+    pub fn events(&mut self, capacity: usize) -> Receiver<SessionEvent> {
+        let (tx, rx) = mpsc::sync_channel(capacity);
+        self.events = Some(tx);
+        rx
+    }
     /// Start the control thread with `motor` and `controller`.
     pub fn spawn(self, motor: Box<dyn Motor>, controller: Box<dyn Controller>) -> Result<SessionHandle, RuntimeError> {
         let (tx, rx) = mpsc::channel();
         let shared = Shared::default();
-        let runner = Runner::new(self.cfg, motor, controller, self.estop.clone(), rx, self.schedule);
+        let mut runner = Runner::new(self.cfg, motor, controller, self.estop.clone(), rx, self.schedule);
+        runner.event_tx = self.events;
         let (out, clock, recorder) = (shared.clone(), self.clock, self.recorder);
         let thread = std::thread::Builder::new()
             .name("pendulum-control".into())
