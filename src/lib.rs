@@ -6,6 +6,7 @@
 //! ([`controllers`]), the CAN protocol and motor specs ([`hardware`]) and the command-line
 //! front end ([`cli`]). See `docs/ARCHITECTURE.md` for the data flow.
 
+pub mod app;
 pub mod cli;
 pub mod config;
 pub mod controllers;
@@ -14,3 +15,4 @@ pub mod plant;
 pub mod runtime;
 pub mod sim;
 pub mod traj;
+pub mod ui;

@@ -1,6 +1,7 @@
 //! The command line: one file per subcommand. `main.rs` only calls [`main`].
 
 pub mod common;
+pub mod console;
 pub mod controllers;
 pub mod demo;
 pub mod motor;
@@ -15,7 +16,7 @@ use std::process::ExitCode;
 #[derive(Debug, Parser)]
 #[command(name = "pendulum", version, about, long_about = None)]
 pub struct Cli {
-    /// What to do (no subcommand: a headless demo on the built-in simulation profile).
+    /// What to do (no subcommand: the console on the built-in simulation profile).
     #[command(subcommand)]
     pub command: Option<Command>,
 }
@@ -23,11 +24,13 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Open the operator console (the default): select controllers, arm, e-stop, live telemetry.
+    Console(console::ConsoleArgs),
     /// Simulate offline, as fast as possible, and write the run as CSV/JSON.
     Sim(sim::SimArgs),
     /// List the controller presets with kind and description.
     Controllers(controllers::ControllersArgs),
-    /// The headless demo run when no subcommand is given.
+    /// A headless demo: energy shaping + LQR swinging up the simulated pendulum.
     Demo(demo::DemoArgs),
     /// Run a whole headless session: arm, run, stop, disable.
     Run(run::RunArgs),
@@ -41,13 +44,14 @@ pub enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Some(Command::Console(a)) => console::run(&a),
         Some(Command::Sim(a)) => sim::run(&a),
         Some(Command::Controllers(a)) => controllers::run(&a),
         Some(Command::Demo(a)) => demo::run(&a),
         Some(Command::Run(a)) => run::run(&a),
         Some(Command::Motor(a)) => motor::run(&a),
         Some(Command::VirtualMotor(a)) => virtual_motor::run(&a),
-        None => demo::run(&demo::DemoArgs::default()),
+        None => console::run(&console::ConsoleArgs::default()),
     };
     match result {
         Ok(code) => code,

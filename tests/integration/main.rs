@@ -4,6 +4,7 @@
 
 mod cli;
 mod closed_loop;
+mod console;
 mod fixtures;
 mod golden;
 mod profiles;

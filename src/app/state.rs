@@ -1,0 +1,177 @@
+//! What the console shows: profile, presets, the latest telemetry, histories, the event log.
+
+use super::history::Series;
+use super::keys::KeyMap;
+use crate::config::Profile;
+use crate::plant::{State, total_energy_j};
+use crate::runtime::{LoopStats, SessionState, Telemetry};
+use std::collections::VecDeque;
+
+/// Simulation or hardware.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// The simulated motor.
+    Sim,
+    /// The real motor over CAN.
+    Hardware,
+}
+
+/// The profile facts the console shows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProfileSummary {
+    /// Name.
+    pub name: String,
+    /// Content hash.
+    pub hash: String,
+    /// m, kg.
+    pub mass_kg: f64,
+    /// l, m.
+    pub length_m: f64,
+    /// b, N·m·s/rad.
+    pub damping_nms: f64,
+    /// F_c, N·m.
+    pub coulomb_nm: f64,
+    /// τmax, N·m.
+    pub torque_limit_nm: f64,
+    /// Velocity trip, rad/s.
+    pub max_velocity_rad_s: f64,
+    /// Position trip, rad.
+    pub max_position_rad: f64,
+    /// Loop rate, Hz.
+    pub rate_hz: f64,
+    /// Motor model.
+    pub motor: String,
+    /// CAN interface.
+    pub interface: String,
+    /// Goal energy 2·m·g·l, J.
+    pub goal_energy_j: f64,
+}
+
+impl ProfileSummary {
+    /// From a validated profile.
+    pub fn of(p: &Profile) -> Self {
+        Self {
+            name: p.name.clone(),
+            hash: p.hash(),
+            mass_kg: p.pendulum.mass_kg,
+            length_m: p.pendulum.length_m,
+            damping_nms: p.pendulum.damping_nms,
+            coulomb_nm: p.pendulum.coulomb_nm,
+            torque_limit_nm: p.pendulum.torque_limit_nm,
+            max_velocity_rad_s: p.safety.max_velocity_rad_s,
+            max_position_rad: p.safety.max_position_rad,
+            rate_hz: p.loop_.rate_hz,
+            motor: p.motor.model.clone(),
+            interface: p.motor.interface.clone(),
+            goal_energy_j: total_energy_j(&p.pendulum, &State::UPRIGHT),
+        }
+    }
+}
+
+/// One selectable controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PresetEntry {
+    /// Preset name (file stem).
+    pub name: String,
+    /// Kind.
+    pub kind: String,
+    /// One-line description.
+    pub description: String,
+}
+
+/// A question waiting for y/n.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Confirm {
+    /// Arm the real motor.
+    Arm,
+    /// Switch to this preset while running.
+    Switch(String),
+}
+
+/// Everything the view needs.
+#[derive(Debug, Clone)]
+pub struct AppState {
+    /// SIM or HW.
+    pub mode: Mode,
+    /// Profile facts.
+    pub profile: ProfileSummary,
+    /// Selectable presets.
+    pub presets: Vec<PresetEntry>,
+    /// Highlighted preset.
+    pub selected: usize,
+    /// The preset loaded into the session.
+    pub loaded: String,
+    /// Latest sample.
+    pub latest: Telemetry,
+    /// Latest loop statistics.
+    pub stats: LoopStats,
+    /// Angle history, rad.
+    pub angle: Series,
+    /// Torque history (commanded), N·m.
+    pub torque: Series,
+    /// Phase portrait (θ wrapped, θ̇) of the last seconds.
+    pub phase: VecDeque<(f64, f64)>,
+    /// Event log, newest last.
+    pub log: VecDeque<String>,
+    /// Pending confirmation.
+    pub confirm: Option<Confirm>,
+    /// Help overlay shown.
+    pub help: bool,
+    /// Recording file and its size in bytes.
+    pub recording: Option<(String, u64)>,
+    /// Key bindings.
+    pub keys: KeyMap,
+    /// Use colours (false with NO_COLOR).
+    pub color: bool,
+    /// Quit requested.
+    pub quitting: bool,
+}
+
+/// Seconds of history in the charts.
+pub const HISTORY_S: f64 = 10.0;
+/// Event log length.
+pub const LOG_LINES: usize = 200;
+
+impl AppState {
+    /// A fresh console state.
+    pub fn new(mode: Mode, profile: ProfileSummary, presets: Vec<PresetEntry>, loaded: &str) -> Self {
+        let selected = presets.iter().position(|p| p.name == loaded).unwrap_or(0);
+        Self {
+            mode,
+            profile,
+            presets,
+            selected,
+            loaded: loaded.to_string(),
+            latest: Telemetry::default(),
+            stats: LoopStats::default(),
+            angle: Series::new(HISTORY_S, 2048),
+            torque: Series::new(HISTORY_S, 2048),
+            phase: VecDeque::with_capacity(512),
+            log: VecDeque::with_capacity(LOG_LINES),
+            confirm: None,
+            help: false,
+            recording: None,
+            keys: KeyMap::default(),
+            color: true,
+            quitting: false,
+        }
+    }
+
+    /// Append a log line (bounded).
+    pub fn log_line(&mut self, line: String) {
+        if self.log.len() == LOG_LINES {
+            self.log.pop_front();
+        }
+        self.log.push_back(line);
+    }
+
+    /// The session state.
+    pub fn session_state(&self) -> SessionState {
+        self.latest.state
+    }
+
+    /// The highlighted preset's name.
+    pub fn selected_name(&self) -> Option<&str> {
+        self.presets.get(self.selected).map(|p| p.name.as_str())
+    }
+}

@@ -1,0 +1,181 @@
+//! The pure update: (state, event) → state', actions. Keys are interpreted here except the
+//! e-stop, which the input task has already sent straight to the latch.
+
+use super::keys::{Binding, is_estop};
+use super::state::{AppState, Confirm, Mode};
+use crate::plant::wrap_pi;
+use crate::runtime::{EventKind, LoopStats, SessionEvent, SessionState, Telemetry};
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+/// Inputs of the update.
+#[derive(Debug, Clone)]
+pub enum AppEvent {
+    /// A key press.
+    Key(KeyEvent),
+    /// The latest telemetry and statistics (≤ 30 per second).
+    Tick(Telemetry, LoopStats),
+    /// An entry of the session's event log.
+    Session(SessionEvent),
+    /// The recording file grew to this size.
+    Recording(u64),
+}
+
+/// What the console asks the session to do.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Arm.
+    Arm,
+    /// Start.
+    Start,
+    /// Stop.
+    Stop,
+    /// Disarm.
+    Disarm,
+    /// Reset a latched fault.
+    Reset,
+    /// E-stop (already latched by the input task; sent again as a command).
+    EStop,
+    /// Load this preset.
+    Load(String),
+    /// External torque pulse (sim), N·m for s.
+    Kick(f64, f64),
+    /// Stop, disarm and leave.
+    Quit,
+}
+
+/// |θ̇| below which the pendulum counts as at rest for a reset, rad/s.
+pub const REST_VEL_RAD_S: f64 = 0.05;
+/// Kick torque and duration (simulation).
+pub const KICK: (f64, f64) = (0.8, 0.15);
+
+/// Apply one event.
+pub fn update(s: &mut AppState, ev: AppEvent) -> Vec<Action> {
+    match ev {
+        AppEvent::Key(k) => on_key(s, k),
+        AppEvent::Tick(t, stats) => {
+            on_tick(s, t, stats);
+            Vec::new()
+        }
+        AppEvent::Session(e) => {
+            s.log_line(describe(&e));
+            Vec::new()
+        }
+        AppEvent::Recording(bytes) => {
+            if let Some(r) = &mut s.recording {
+                r.1 = bytes;
+            }
+            Vec::new()
+        }
+    }
+}
+
+fn on_tick(s: &mut AppState, t: Telemetry, stats: LoopStats) {
+    s.latest = t;
+    s.stats = stats;
+    s.angle.push(t.time_s, t.pos_rad);
+    s.torque.push(t.time_s, t.des_torque_nm);
+    if s.phase.len() == 300 {
+        s.phase.pop_front();
+    }
+    s.phase.push_back((wrap_pi(t.pos_rad), t.vel_rad_s));
+}
+
+fn on_key(s: &mut AppState, k: KeyEvent) -> Vec<Action> {
+    if is_estop(k.code) {
+        s.confirm = None;
+        return vec![Action::EStop];
+    }
+    if k.code == KeyCode::Char('c') && k.modifiers.contains(KeyModifiers::CONTROL) {
+        s.quitting = true;
+        return vec![Action::EStop, Action::Quit];
+    }
+    if let Some(c) = s.confirm.take() {
+        return match (k.code, c) {
+            (KeyCode::Char('y' | 'Y'), Confirm::Arm) => vec![Action::Arm],
+            (KeyCode::Char('y' | 'Y'), Confirm::Switch(name)) => load(s, name),
+            _ => {
+                s.log_line("cancelled".into());
+                Vec::new()
+            }
+        };
+    }
+    let Some(b) = s.keys.binding(k.code) else { return Vec::new() };
+    on_binding(s, b)
+}
+
+fn load(s: &mut AppState, name: String) -> Vec<Action> {
+    s.loaded = name.clone();
+    vec![Action::Load(name)]
+}
+
+fn on_binding(s: &mut AppState, b: Binding) -> Vec<Action> {
+    let state = s.session_state();
+    match b {
+        Binding::Up => s.selected = s.selected.saturating_sub(1),
+        Binding::Down => s.selected = (s.selected + 1).min(s.presets.len().saturating_sub(1)),
+        Binding::Help => s.help = !s.help,
+        Binding::Arm if s.mode == Mode::Hardware => {
+            s.confirm = Some(Confirm::Arm);
+        }
+        Binding::Arm => return vec![Action::Arm],
+        Binding::Start => return vec![Action::Start],
+        Binding::Stop => return vec![Action::Stop],
+        Binding::Disarm => return vec![Action::Disarm],
+        Binding::Load => {
+            let Some(name) = s.selected_name().map(str::to_string) else { return Vec::new() };
+            if name == s.loaded {
+                s.log_line(format!("'{name}' is already loaded"));
+            } else if state.is_running() {
+                s.confirm = Some(Confirm::Switch(name));
+            } else {
+                return load(s, name);
+            }
+        }
+        Binding::Reset => {
+            if state.fault().is_none() {
+                s.log_line("reset: nothing latched".into());
+            } else if s.latest.vel_rad_s.abs() >= REST_VEL_RAD_S || s.latest.motor_enabled {
+                s.log_line(format!("reset refused: wait until the pendulum is at rest (|θ̇| < {REST_VEL_RAD_S} rad/s)"));
+            } else {
+                return vec![Action::Reset];
+            }
+        }
+        Binding::KickPlus | Binding::KickMinus if s.mode == Mode::Hardware => {
+            s.log_line("kicks exist only in simulation".into());
+        }
+        Binding::KickPlus => return vec![Action::Kick(KICK.0, KICK.1)],
+        Binding::KickMinus => return vec![Action::Kick(-KICK.0, KICK.1)],
+        Binding::Quit => {
+            s.quitting = true;
+            return match state {
+                SessionState::Running => vec![Action::Stop, Action::Disarm, Action::Quit],
+                SessionState::Armed | SessionState::Stopped => vec![Action::Disarm, Action::Quit],
+                _ => vec![Action::Quit],
+            };
+        }
+    }
+    Vec::new()
+}
+
+/// One log line for a session event.
+pub fn describe(e: &SessionEvent) -> String {
+    let what = match &e.kind {
+        EventKind::Accepted(c) => c.to_string(),
+        EventKind::Refused(c, why) => format!("{c} refused: {why}"),
+        EventKind::Switched(name) => format!("controller → {name}"),
+        EventKind::Trip(f) => format!("TRIP: {}", f.as_str()),
+        EventKind::MotorEnabled => "motor enabled".into(),
+        EventKind::MotorDisabled => "motor disabled".into(),
+        EventKind::MotorCallFailed(m) => format!("motor call failed: {m}"),
+    };
+    format!("{:7.2} s  {what}", e.time_s)
+}
+
+/// The banner text of a latched state, if any.
+pub fn banner(state: SessionState) -> Option<String> {
+    match state {
+        SessionState::EStop(f) => Some(format!("E-STOP ({}) — motor disabled. Press r at rest to reset.", f.as_str())),
+        SessionState::Fault(f) => Some(format!("FAULT: {} — motor disabled. Press r at rest to reset.", f.as_str())),
+        _ => None,
+    }
+}

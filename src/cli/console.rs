@@ -1,0 +1,276 @@
+//! `pendulum console`: the operator's terminal UI (ratatui + crossterm on tokio).
+//!
+//! Tasks: the control thread (owned by the runtime) drives the motor; this task reads keys,
+//! renders at ≤ 30 fps from the latest telemetry, and sends commands. Space/Esc trip the
+//! e-stop latch *before* the key reaches the application state, so the e-stop never waits
+//! for rendering. SIGHUP (lost SSH session), SIGTERM and SIGINT trip the latch with the
+//! signal as the cause. Every exit path — `q`, Ctrl-C, a signal, an error, a panic of the UI
+//! — joins the session, which ends with the motor commanded to zero torque and disabled; the
+//! terminal is restored, and a summary is printed (and written with `--summary FILE`).
+
+use super::CliError;
+use super::common::{ProfileArgs, write_json};
+use crate::app::keys::{KeyMap, is_estop};
+use crate::app::{Action, AppEvent, AppState, Mode, PresetEntry, ProfileSummary, update};
+use crate::config::preset::Preset;
+use crate::config::{MotorBackend, Profile};
+use crate::controllers::build::{build_controller, list_presets};
+use crate::hardware::backend::open_can_motor;
+use crate::runtime::{
+    Command, EStopLatch, Motor, SessionBuilder, SessionConfig, SessionEvent, SessionHandle, SessionReport,
+};
+use crate::sim::motor::SimMotor;
+use clap::Args;
+use crossterm::event::{Event, EventStream, KeyEventKind};
+use futures::StreamExt;
+use serde_json::json;
+use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::mpsc::Receiver;
+use std::time::Duration;
+
+/// Arguments of `pendulum console`.
+#[derive(Debug, Clone, Default, Args)]
+pub struct ConsoleArgs {
+    /// Profile and overrides.
+    #[command(flatten)]
+    pub profile: ProfileArgs,
+    /// Drive the profile's real motor over CAN (default: the simulated motor).
+    #[arg(long)]
+    pub hardware: bool,
+    /// The controller loaded at start (default: energy-shaping-lqr).
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Patch the key bindings from this TOML file (`[keys] arm = "a"`).
+    #[arg(long, value_name = "FILE")]
+    pub keys: Option<PathBuf>,
+    /// Write the session summary (JSON) here on every exit path.
+    #[arg(long, value_name = "FILE")]
+    pub summary: Option<PathBuf>,
+}
+
+/// Why the UI loop ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Exit {
+    Quit,
+    Signal(i32),
+    InputClosed,
+}
+
+/// Run the console.
+pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
+    if !std::io::stdout().is_terminal() {
+        return Err(CliError::Input(
+            "pendulum console needs a terminal, but stdout is not a TTY. For headless sessions use \
+             `pendulum run --controller PRESET --duration S` or `pendulum script FILE`."
+                .into(),
+        ));
+    }
+    let profile = a.profile.load()?;
+    let mode = mode_of(&profile, a.hardware)?;
+    let keys = match &a.keys {
+        Some(p) => KeyMap::load(p).map_err(CliError::Input)?,
+        None => KeyMap::default(),
+    };
+    let (presets, skipped) = preset_entries();
+    let initial = a.controller.clone().unwrap_or_else(|| "energy-shaping-lqr".into());
+    let (controller, _) = build_controller(&initial, &profile).map_err(CliError::input)?;
+    let motor = open_motor(&profile, mode)?;
+    let mut builder = SessionBuilder::new(SessionConfig::from_profile(&profile));
+    let events = builder.events(1024);
+    let latch = EStopLatch::new();
+    let handle = builder.estop_latch(latch.clone()).spawn(motor, controller).map_err(CliError::failed)?;
+    let mut state = AppState::new(mode, ProfileSummary::of(&profile), presets, &initial);
+    state.keys = keys;
+    state.color = std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
+    for s in skipped {
+        state.log_line(s);
+    }
+    let exit = run_ui(&mut state, &handle, &events, &latch, &profile);
+    finish(handle, exit, a)
+}
+
+fn mode_of(profile: &Profile, hardware: bool) -> Result<Mode, CliError> {
+    match (hardware, profile.motor.backend) {
+        (true, MotorBackend::Can) => Ok(Mode::Hardware),
+        (true, MotorBackend::Sim) => Err(CliError::Input(format!(
+            "--hardware needs a profile with 'motor.backend' = \"can\"; '{}' has \"sim\" (accepted: a can profile, or no --hardware)",
+            profile.name
+        ))),
+        (false, _) => Ok(Mode::Sim),
+    }
+}
+
+fn open_motor(profile: &Profile, mode: Mode) -> Result<Box<dyn Motor>, CliError> {
+    Ok(match mode {
+        Mode::Hardware => Box::new(open_can_motor(profile).map_err(|e| {
+            CliError::Failed(format!("{e} (motor {} on {})", profile.motor.can_id, profile.motor.interface))
+        })?),
+        Mode::Sim => Box::new(SimMotor::from_profile(profile).map_err(CliError::input)?),
+    })
+}
+
+/// The selectable presets; presets that fail to load are listed in the log instead.
+fn preset_entries() -> (Vec<PresetEntry>, Vec<String>) {
+    let (mut ok, mut bad) = (Vec::new(), Vec::new());
+    for path in list_presets() {
+        match Preset::load(&path) {
+            Ok(p) => ok.push(PresetEntry { name: p.name, kind: p.kind.as_str().into(), description: p.description }),
+            Err(e) => bad.push(format!("preset skipped: {e}")),
+        }
+    }
+    (ok, bad)
+}
+
+/// Run the UI on a tokio runtime; a panic in it still reaches `finish` (after e-stop).
+fn run_ui(
+    state: &mut AppState,
+    handle: &SessionHandle,
+    events: &Receiver<SessionEvent>,
+    latch: &EStopLatch,
+    profile: &Profile,
+) -> Result<Exit, String> {
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(|e| e.to_string())?;
+    let mut terminal = ratatui::init();
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        rt.block_on(ui_loop(&mut terminal, state, handle, events, latch, profile))
+    }));
+    ratatui::restore();
+    match result {
+        Ok(r) => r,
+        Err(_) => {
+            latch.trip();
+            Err("the console panicked; the motor was e-stopped".into())
+        }
+    }
+}
+
+async fn ui_loop(
+    term: &mut ratatui::DefaultTerminal,
+    state: &mut AppState,
+    handle: &SessionHandle,
+    events: &Receiver<SessionEvent>,
+    latch: &EStopLatch,
+    profile: &Profile,
+) -> Result<Exit, String> {
+    use tokio::signal::unix::{SignalKind, signal};
+    let sig = |k: SignalKind| signal(k).map_err(|e| e.to_string());
+    let (mut hup, mut term_sig, mut int) =
+        (sig(SignalKind::hangup())?, sig(SignalKind::terminate())?, sig(SignalKind::interrupt())?);
+    let mut input = EventStream::new();
+    let mut frame = tokio::time::interval(Duration::from_millis(33));
+    frame.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    let mut quit_at: Option<tokio::time::Instant> = None;
+    loop {
+        tokio::select! {
+            _ = frame.tick() => {
+                while let Ok(e) = events.try_recv() {
+                    update(state, AppEvent::Session(e));
+                }
+                update(state, AppEvent::Tick(handle.latest(), handle.stats()));
+                term.draw(|f| crate::ui::render(f, state)).map_err(|e| e.to_string())?;
+                if quit_at.is_some_and(|t| tokio::time::Instant::now() >= t || !state.latest.motor_enabled) {
+                    return Ok(Exit::Quit);
+                }
+            }
+            ev = input.next() => match ev {
+                Some(Ok(Event::Key(k))) if k.kind == KeyEventKind::Press => {
+                    if is_estop(k.code) {
+                        latch.trip(); // straight to the loop, before any state or rendering
+                    }
+                    for action in update(state, AppEvent::Key(k)) {
+                        if perform(action, handle, state, profile) && quit_at.is_none() {
+                            quit_at = Some(tokio::time::Instant::now() + Duration::from_secs(2));
+                        }
+                    }
+                }
+                Some(Ok(_)) => {}
+                Some(Err(_)) | None => {
+                    latch.trip();
+                    return Ok(Exit::InputClosed);
+                }
+            },
+            _ = hup.recv() => return Ok(signalled(latch, SIGHUP)),
+            _ = term_sig.recv() => return Ok(signalled(latch, SIGTERM)),
+            _ = int.recv() => return Ok(signalled(latch, SIGINT)),
+        }
+    }
+}
+
+fn signalled(latch: &EStopLatch, sig: i32) -> Exit {
+    latch.trip_signal(sig);
+    Exit::Signal(sig)
+}
+
+/// Send one action to the session; returns true for Quit.
+fn perform(action: Action, handle: &SessionHandle, state: &mut AppState, profile: &Profile) -> bool {
+    let cmd = match action {
+        Action::Arm => Command::Arm,
+        Action::Start => Command::Start,
+        Action::Stop => Command::Stop,
+        Action::Disarm => Command::Disarm,
+        Action::Reset => Command::Reset,
+        Action::EStop => Command::EStop,
+        Action::Kick(t, d) => Command::Perturb(t, d),
+        Action::Quit => return true,
+        Action::Load(name) => match build_controller(&name, profile) {
+            Ok((c, _)) => Command::SwitchController(c, name),
+            Err(e) => {
+                state.log_line(format!("cannot load '{name}': {e}"));
+                return false;
+            }
+        },
+    };
+    if handle.send(cmd).is_err() {
+        state.log_line("the control loop has ended".into());
+    }
+    false
+}
+
+/// Join the session (the motor ends disabled), print and write the summary.
+fn finish(handle: SessionHandle, exit: Result<Exit, String>, a: &ConsoleArgs) -> Result<ExitCode, CliError> {
+    if matches!(exit, Ok(Exit::InputClosed) | Err(_)) {
+        handle.estop(); // the operator's terminal is gone or the UI failed: stop the motor
+    }
+    let _ = handle.send(Command::Quit);
+    let report = handle.join().map_err(CliError::failed)?;
+    let summary = summary_json(&report, &exit);
+    if let Some(path) = &a.summary {
+        write_json(path, &summary)?;
+    }
+    // The terminal may be gone (SIGHUP): never panic on a dead stdout.
+    let _ = writeln!(
+        std::io::stdout(),
+        "session ended ({}): state {}, fault {}, motor disabled: {}, {} events",
+        summary["exit"].as_str().unwrap_or("?"),
+        report.state.as_str(),
+        report.fault.map_or("none", |f| f.as_str()),
+        report.motor_disabled,
+        report.events.len()
+    );
+    match exit {
+        Ok(Exit::Quit) if report.fault.is_none() => Ok(ExitCode::SUCCESS),
+        Ok(_) => Ok(ExitCode::from(1)),
+        Err(e) => Err(CliError::Failed(e)),
+    }
+}
+
+fn summary_json(r: &SessionReport, exit: &Result<Exit, String>) -> serde_json::Value {
+    let exit = match exit {
+        Ok(Exit::Quit) => "quit".to_string(),
+        Ok(Exit::Signal(s)) => format!("signal {s}"),
+        Ok(Exit::InputClosed) => "input closed".into(),
+        Err(e) => format!("error: {e}"),
+    };
+    json!({
+        "exit": exit,
+        "state": r.state.as_str(),
+        "fault": r.fault.map(|f| f.as_str()),
+        "motor_disabled": r.motor_disabled,
+        "last_command_torque_nm": r.last_command.map(|c| c.torque_nm),
+        "final_state": [r.last.pos_rad, r.last.vel_rad_s],
+        "events": r.events.iter().map(crate::app::update::describe).collect::<Vec<_>>(),
+    })
+}

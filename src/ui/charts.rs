@@ -1,0 +1,82 @@
+//! Time series of angle and torque over the last seconds, the pendulum drawing and the
+//! phase portrait.
+
+use super::pendulum;
+use super::theme::Theme;
+use crate::app::AppState;
+use ratatui::Frame;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::symbols::Marker;
+use ratatui::text::Span;
+use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+/// Map an angle into [−π/2, 3π/2): bottom (0) and top (π) both away from the edges.
+fn chart_angle(theta: f64) -> f64 {
+    (theta + FRAC_PI_2).rem_euclid(TAU) - FRAC_PI_2
+}
+
+/// Draw the middle row.
+pub fn render_mid(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
+    let draw_w = (area.height * 2 + 2).min(area.width / 3);
+    let phase_w = if area.width >= 90 { area.width / 4 } else { 0 };
+    let [charts, drawing, phase] =
+        Layout::horizontal([Constraint::Min(20), Constraint::Length(draw_w), Constraint::Length(phase_w)]).areas(area);
+    let [angle_area, torque_area] =
+        Layout::vertical([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(charts);
+    angle_chart(f, angle_area, s, t);
+    torque_chart(f, torque_area, s, t);
+    pendulum::render(f, drawing, s, t);
+    if phase_w > 0 {
+        phase_portrait(f, phase, s, t);
+    }
+}
+
+fn angle_chart(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
+    let pts: Vec<(f64, f64)> = s.angle.points().into_iter().map(|(x, y)| (x, chart_angle(y))).collect();
+    let b = s.angle.bounds();
+    let target = [(b[0], PI), (b[1], PI)];
+    let data = vec![
+        Dataset::default().marker(Marker::Braille).graph_type(GraphType::Line).style(t.target()).data(&target),
+        Dataset::default().name("θ").marker(Marker::Braille).graph_type(GraphType::Line).style(t.angle()).data(&pts),
+    ];
+    let chart = Chart::new(data)
+        .legend_position(None)
+        .block(Block::bordered().title(Span::styled(" θ [rad] ", t.title())))
+        .x_axis(Axis::default().bounds(b))
+        .y_axis(Axis::default().bounds([-PI, TAU]).labels(["-π", "0", "π", "2π"]));
+    f.render_widget(chart, area);
+}
+
+fn torque_chart(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
+    let pts = s.torque.points();
+    let b = s.torque.bounds();
+    let lim = s.profile.torque_limit_nm;
+    let (hi, lo) = ([(b[0], lim), (b[1], lim)], [(b[0], -lim), (b[1], -lim)]);
+    let data = vec![
+        Dataset::default().marker(Marker::Braille).graph_type(GraphType::Line).style(t.target()).data(&hi),
+        Dataset::default().marker(Marker::Braille).graph_type(GraphType::Line).style(t.target()).data(&lo),
+        Dataset::default().name("τ").marker(Marker::Braille).graph_type(GraphType::Line).style(t.torque()).data(&pts),
+    ];
+    let chart = Chart::new(data)
+        .legend_position(None)
+        .block(Block::bordered().title(Span::styled(" τ [N·m] ", t.title())))
+        .x_axis(Axis::default().bounds(b))
+        .y_axis(Axis::default().bounds([-lim * 1.1, lim * 1.1]).labels([format!("{:.1}", -lim), format!("{lim:.1}")]));
+    f.render_widget(chart, area);
+}
+
+fn phase_portrait(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
+    let pts: Vec<(f64, f64)> = s.phase.iter().map(|&(a, v)| (chart_angle(a), v)).collect();
+    let vmax = s.profile.max_velocity_rad_s.min(12.0);
+    let goal = [(PI, 0.0)];
+    let data = vec![
+        Dataset::default().marker(Marker::Braille).graph_type(GraphType::Scatter).style(t.angle()).data(&pts),
+        Dataset::default().marker(Marker::Block).graph_type(GraphType::Scatter).style(t.target()).data(&goal),
+    ];
+    let chart = Chart::new(data)
+        .block(Block::bordered().title(Span::styled(" phase θ/θ̇ ", t.title())))
+        .x_axis(Axis::default().bounds([-PI, TAU]).labels(["-π", "0", "π", "2π"]))
+        .y_axis(Axis::default().bounds([-vmax, vmax]).labels([format!("{:.0}", -vmax), format!("{vmax:.0}")]));
+    f.render_widget(chart, area);
+}

@@ -1,0 +1,69 @@
+//! Overlays: the latched-state banner, the help screen and confirmations.
+
+use super::theme::Theme;
+use crate::app::keys::Binding;
+use crate::app::{AppState, Confirm};
+use ratatui::Frame;
+use ratatui::layout::{Constraint, Flex, Layout, Rect};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Clear, Paragraph, Wrap};
+
+/// A full-width alarm line.
+pub fn banner(f: &mut Frame, area: Rect, text: &str, t: &Theme) {
+    f.render_widget(Paragraph::new(Line::from(Span::styled(format!(" {text} "), t.alarm()))).style(t.alarm()), area);
+}
+
+fn centered(area: Rect, w: u16, h: u16) -> Rect {
+    let [row] = Layout::vertical([Constraint::Length(h.min(area.height))]).flex(Flex::Center).areas(area);
+    let [cell] = Layout::horizontal([Constraint::Length(w.min(area.width))]).flex(Flex::Center).areas(row);
+    cell
+}
+
+/// The help overlay.
+pub fn help(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
+    let k = |b| s.keys.key(b);
+    let rows = [
+        ("Space / Esc", "E-STOP (always; cannot be rebound)".to_string()),
+        (&*k(Binding::Up), format!("/ {} or k/j: select a controller", k(Binding::Down))),
+        (&*k(Binding::Load), "load the selected controller (confirm while running)".into()),
+        (&*k(Binding::Arm), "arm: enable the motor at zero torque (confirm on hardware)".into()),
+        (&*k(Binding::Start), "start the loaded controller".into()),
+        (&*k(Binding::Stop), "stop: zero torque, motor stays enabled".into()),
+        (&*k(Binding::Disarm), "disarm: disable the motor".into()),
+        (&*k(Binding::Reset), "reset a latched fault / e-stop (only at rest)".into()),
+        (&*k(Binding::KickPlus), format!("/ {}: kick the simulated pendulum ±", k(Binding::KickMinus))),
+        (&*k(Binding::Quit), "stop, disarm and quit".into()),
+        (&*k(Binding::Help), "show / hide this help".into()),
+    ];
+    let lines: Vec<Line> = rows
+        .iter()
+        .map(|(key, what)| Line::from(vec![Span::styled(format!("{key:>12}  "), t.title()), Span::raw(what.clone())]))
+        .collect();
+    let r = centered(area, 72, lines.len() as u16 + 2);
+    f.render_widget(Clear, r);
+    f.render_widget(Paragraph::new(lines).block(Block::bordered().title(Span::styled(" Keys ", t.title()))), r);
+}
+
+/// A y/n confirmation.
+pub fn confirm(f: &mut Frame, area: Rect, c: &Confirm, s: &AppState, t: &Theme) {
+    let q = match c {
+        Confirm::Arm => format!(
+            "Arm the REAL motor ({} on {})? It will be enabled at zero torque.",
+            s.profile.motor, s.profile.interface
+        ),
+        Confirm::Switch(name) => format!("Switch the running controller to '{name}' now?"),
+    };
+    let r = centered(area, 60, 6);
+    f.render_widget(Clear, r);
+    let text = vec![
+        Line::from(q),
+        Line::from(""),
+        Line::from(Span::styled("y: yes    any other key: no    Space/Esc: E-STOP", t.title())),
+    ];
+    f.render_widget(
+        Paragraph::new(text)
+            .wrap(Wrap { trim: true })
+            .block(Block::bordered().title(Span::styled(" Confirm ", t.alarm()))),
+        r,
+    );
+}

@@ -1,0 +1,65 @@
+//! The status bar (state, controller, loop rate and jitter, motor round trip and misses,
+//! recording, session time) and the key-hint line.
+
+use super::theme::{Theme, state_label};
+use crate::app::AppState;
+use crate::app::keys::Binding;
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::Paragraph;
+
+fn human_bytes(b: u64) -> String {
+    match b {
+        b if b >= 1 << 20 => format!("{:.1} MB", b as f64 / f64::from(1 << 20)),
+        b if b >= 1 << 10 => format!("{:.0} kB", b as f64 / 1024.0),
+        b => format!("{b} B"),
+    }
+}
+
+/// Draw the status bar (compact below 100 columns).
+pub fn render(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
+    let x = &s.latest;
+    let st = &s.stats;
+    let wide = area.width >= 100;
+    let rec = match &s.recording {
+        Some((file, size)) if wide => format!("rec {file} {}", human_bytes(*size)),
+        Some((_, size)) => format!("rec {}", human_bytes(*size)),
+        None => "rec off".into(),
+    };
+    let ctrl = if wide { format!(" {} ({}) ", s.loaded, x.controller) } else { format!(" {} ", x.controller) };
+    let sep = || Span::styled("│", t.dim());
+    let line = Line::from(vec![
+        Span::styled(format!(" {} ", state_label(x.state)), t.state(x.state)),
+        Span::raw(ctrl),
+        sep(),
+        Span::raw(format!(" {:.0}Hz j99 {:.0}µs ", st.rate_hz, st.jitter_p99_s * 1e6)),
+        sep(),
+        Span::raw(format!(" rt {:.0}µs miss {} ", x.round_trip_s * 1e6, x.missed_replies)),
+        sep(),
+        Span::raw(format!(" {rec} ")),
+        sep(),
+        Span::raw(format!(" t {:.1}s", x.time_s)),
+    ]);
+    f.render_widget(Paragraph::new(line), area);
+}
+
+/// Draw the key hints (kicks only listed from 90 columns; all keys are in the help).
+pub fn hints(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
+    let k = |b| s.keys.key(b);
+    let mut text = format!(
+        " {} arm {} start {} load {} stop {} disarm {} reset ",
+        k(Binding::Arm),
+        k(Binding::Start),
+        k(Binding::Load),
+        k(Binding::Stop),
+        k(Binding::Disarm),
+        k(Binding::Reset),
+    );
+    if area.width >= 90 {
+        text += &format!("{}/{} kick ", k(Binding::KickPlus), k(Binding::KickMinus));
+    }
+    text += &format!("{} quit {} help", k(Binding::Quit), k(Binding::Help));
+    let line = Line::from(vec![Span::styled(" Space/Esc E-STOP ", t.alarm()), Span::styled(text, t.dim())]);
+    f.render_widget(Paragraph::new(line), area);
+}

@@ -1,0 +1,90 @@
+//! Snapshot tests of the rendered screens (TestBackend + insta), per state, at 80×24 and
+//! 140×45, including the e-stop and fault banners.
+
+use super::render;
+use crate::app::{AppEvent, AppState, Confirm, Mode, PresetEntry, ProfileSummary, update};
+use crate::config::Profile;
+use crate::runtime::{EventKind, Fault, LoopStats, SessionEvent, SessionState, Telemetry};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+
+fn app(mode: Mode) -> AppState {
+    let profile = ProfileSummary::of(&Profile::builtin_sim(&[]).unwrap());
+    let presets = ["energy-shaping-lqr", "lqr", "tvlqr", "pid", "gravity-compensation"]
+        .iter()
+        .map(|n| PresetEntry { name: n.to_string(), kind: "k".into(), description: String::new() })
+        .collect();
+    let mut s = AppState::new(mode, profile, presets, "energy-shaping-lqr");
+    s.color = false;
+    s
+}
+
+/// Feed a deterministic swing-up-like history ending in `state`.
+fn feed(s: &mut AppState, state: SessionState, seconds: f64) {
+    let stats = LoopStats { ticks: 1000, rate_hz: 200.0, jitter_p99_s: 42e-6, ..Default::default() };
+    let n = (seconds * 30.0) as usize;
+    for i in 0..=n {
+        let t = i as f64 / 30.0;
+        let th = std::f64::consts::PI * (1.0 - (-t / 1.5).exp()) * (1.0 + 0.2 * (3.0 * t).sin() * (-t).exp());
+        let tel = Telemetry {
+            tick: (t * 200.0) as u64,
+            time_s: t,
+            pos_rad: th,
+            vel_rad_s: 0.3 * (-t).exp(),
+            des_torque_nm: 2.5 * (2.0 * t).sin() * (-t / 2.0).exp(),
+            energy_j: 5.62 * th / std::f64::consts::PI,
+            controller: "lqr",
+            state,
+            motor_enabled: !matches!(state, SessionState::Disarmed | SessionState::Fault(_) | SessionState::EStop(_)),
+            round_trip_s: 5e-6,
+            ..Default::default()
+        };
+        update(s, AppEvent::Tick(tel, stats));
+    }
+    for (i, kind) in
+        [EventKind::MotorEnabled, EventKind::Accepted("arm"), EventKind::Accepted("start")].into_iter().enumerate()
+    {
+        update(s, AppEvent::Session(SessionEvent { tick: i as u64, time_s: i as f64 * 0.01, kind }));
+    }
+}
+
+fn snap(s: &AppState, w: u16, h: u16) -> String {
+    let mut term = Terminal::new(TestBackend::new(w, h)).unwrap();
+    term.draw(|f| render(f, s)).unwrap();
+    format!("{}", term.backend())
+}
+
+macro_rules! screens {
+    ($($name:ident => $setup:expr;)*) => {$(
+        #[test]
+        fn $name() {
+            let s: AppState = $setup;
+            insta::assert_snapshot!(concat!(stringify!($name), "_80x24"), snap(&s, 80, 24));
+            insta::assert_snapshot!(concat!(stringify!($name), "_140x45"), snap(&s, 140, 45));
+        }
+    )*};
+}
+
+screens! {
+    disarmed => app(Mode::Sim);
+    armed_hardware_confirm => { let mut s = app(Mode::Hardware); feed(&mut s, SessionState::Disarmed, 0.5); s.confirm = Some(Confirm::Arm); s };
+    running => { let mut s = app(Mode::Sim); feed(&mut s, SessionState::Running, 6.0); s.recording = Some(("session.rrd".into(), 1_234_567)); s };
+    estop => { let mut s = app(Mode::Sim); feed(&mut s, SessionState::EStop(Fault::EStop), 3.0); s };
+    fault => {
+        let mut s = app(Mode::Sim);
+        feed(&mut s, SessionState::Fault(Fault::VelocityLimit), 3.0);
+        update(&mut s, AppEvent::Session(SessionEvent { tick: 600, time_s: 3.0, kind: EventKind::Trip(Fault::VelocityLimit) }));
+        s
+    };
+    help => { let mut s = app(Mode::Sim); s.help = true; s };
+}
+
+#[test]
+fn status_bar_shows_the_state() {
+    let mut s = app(Mode::Sim);
+    feed(&mut s, SessionState::EStop(Fault::EStop), 1.0);
+    let screen = snap(&s, 80, 24);
+    let last = screen.lines().last().unwrap();
+    assert!(last.contains("E-STOP"), "{last}");
+    assert!(screen.contains("E-STOP (estop) — motor disabled"), "banner shown");
+}

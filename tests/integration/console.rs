@@ -1,0 +1,150 @@
+//! The real binary driven in tmux like a person (send-keys, capture-pane): select energy
+//! shaping + LQR, arm, watch the angle reach the top, e-stop, quit; and a killed tmux
+//! session (SIGHUP) mid-run. Without tmux: skipped loudly, failed when `CI=true`.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+struct Tmux {
+    sock: String,
+}
+
+impl Tmux {
+    fn start(cmd: &str) -> Option<Self> {
+        if Command::new("tmux").arg("-V").output().is_err() {
+            assert!(std::env::var("CI").as_deref() != Ok("true"), "CI=true but tmux is missing");
+            eprintln!("SKIPPED console e2e: tmux is not installed");
+            return None;
+        }
+        let sock = format!("pendulum-e2e-{}-{}", std::process::id(), rand_suffix());
+        let t = Self { sock };
+        let shell = format!("{cmd}; echo __EXIT:$?; sleep 60");
+        let ok = t.cmd(&[
+            "-f",
+            "/dev/null",
+            "new-session",
+            "-d",
+            "-s",
+            "e",
+            "-x",
+            "100",
+            "-y",
+            "30",
+            "-e",
+            "TERM=xterm-256color",
+            &shell,
+        ]);
+        assert!(ok, "tmux new-session failed");
+        Some(t)
+    }
+    fn cmd(&self, args: &[&str]) -> bool {
+        Command::new("tmux").arg("-L").arg(&self.sock).args(args).status().is_ok_and(|s| s.success())
+    }
+    fn keys(&self, keys: &[&str]) {
+        for k in keys {
+            assert!(self.cmd(&["send-keys", "-t", "e", k]));
+            std::thread::sleep(Duration::from_millis(150));
+        }
+    }
+    fn screen(&self) -> String {
+        let o =
+            Command::new("tmux").arg("-L").arg(&self.sock).args(["capture-pane", "-p", "-t", "e"]).output().unwrap();
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    }
+    /// Poll the screen (no fixed sleeps) until `pred` holds or `timeout_s` passes.
+    fn wait(&self, what: &str, timeout_s: u64, pred: impl Fn(&str) -> bool) -> String {
+        let end = Instant::now() + Duration::from_secs(timeout_s);
+        loop {
+            let s = self.screen();
+            if pred(&s) {
+                return s;
+            }
+            assert!(Instant::now() < end, "timed out waiting for {what}; screen:\n{s}");
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        self.cmd(&["kill-server"]);
+    }
+}
+
+fn rand_suffix() -> u128 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() % 1_000_000)
+}
+
+fn summary(path: &Path, timeout_s: u64, stderr: &Path) -> serde_json::Value {
+    let end = Instant::now() + Duration::from_secs(timeout_s);
+    loop {
+        if let Ok(text) = std::fs::read_to_string(path)
+            && let Ok(v) = serde_json::from_str(&text)
+        {
+            return v;
+        }
+        let err = std::fs::read_to_string(stderr).unwrap_or_default();
+        assert!(Instant::now() < end, "no session summary at {}; stderr:\n{err}", path.display());
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+fn upright(screen: &str) -> bool {
+    screen.lines().any(|l| l.contains("θ +3.14") || l.contains("θ -3.14") || l.contains("θ +3.13"))
+}
+
+#[test]
+fn operator_swings_up_with_energy_shaping_lqr_then_estops() {
+    let dir = tempfile::tempdir().unwrap();
+    let sum = dir.path().join("summary.json");
+    let cmd = format!("{} console --controller lqr --summary {}", env!("CARGO_BIN_EXE_pendulum"), sum.display());
+    let Some(t) = Tmux::start(&cmd) else { return };
+    t.wait("the console", 20, |s| s.contains("DISARMED"));
+    t.keys(&["Up", "Up"]);
+    t.keys(&["Enter"]);
+    t.wait("the controller switch", 5, |s| s.contains("controller → energy-shaping-lqr"));
+    t.keys(&["a"]);
+    t.wait("ARMED", 5, |s| s.contains(" ARMED "));
+    t.keys(&["s"]);
+    t.wait("RUNNING", 5, |s| s.contains(" RUNNING "));
+    let top = t.wait("the angle at the top", 30, upright);
+    assert!(top.contains("(lqr)"), "LQR balances at the top:\n{top}");
+    t.keys(&["Space"]);
+    let es = t.wait("E-STOP", 5, |s| s.contains("E-STOP (estop) — motor disabled"));
+    assert!(es.lines().last().unwrap_or("").contains("E-STOP"), "status bar shows E-STOP:\n{es}");
+    t.keys(&["q"]);
+    t.wait("exit", 10, |s| s.contains("__EXIT:"));
+    let s = summary(&sum, 5, Path::new("/dev/null"));
+    assert_eq!(s["motor_disabled"], true, "{s}");
+    assert_eq!(s["fault"], "estop");
+    assert_eq!(s["last_command_torque_nm"], 0.0);
+    let events = s["events"].to_string();
+    assert!(events.contains("controller → energy-shaping-lqr") && events.contains("TRIP: estop"), "{events}");
+}
+
+#[test]
+fn killing_the_terminal_mid_run_disables_the_motor() {
+    let dir = tempfile::tempdir().unwrap();
+    let sum = dir.path().join("summary.json");
+    let err = dir.path().join("stderr.txt");
+    let cmd = format!("{} console --summary {} 2>{}", env!("CARGO_BIN_EXE_pendulum"), sum.display(), err.display());
+    let Some(t) = Tmux::start(&cmd) else { return };
+    t.wait("the console", 20, |s| s.contains("DISARMED"));
+    t.keys(&["a", "s"]);
+    t.wait("RUNNING", 5, |s| s.contains(" RUNNING "));
+    assert!(t.cmd(&["kill-server"]), "kill the tmux server: the pty closes, the console gets SIGHUP");
+    let s = summary(&sum, 15, &err);
+    assert_eq!(s["motor_disabled"], true, "{s}");
+    let fault = s["fault"].as_str().unwrap_or_default().to_string();
+    assert!(fault == "signal" || fault == "estop", "latched as an e-stop: {s}");
+    assert_eq!(s["last_command_torque_nm"], 0.0);
+}
+
+#[test]
+fn without_a_terminal_it_points_to_run_and_script() {
+    let o = Command::new(env!("CARGO_BIN_EXE_pendulum")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("not a TTY") && err.contains("pendulum run") && err.contains("pendulum script"), "{err}");
+}
