@@ -55,20 +55,38 @@ fn bin() -> String {
     std::env::var("PENDULUM_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_pendulum").into())
 }
 
-fn virtual_motor(extra: &[&str]) -> Child {
-    virtual_motor_with(extra, Stdio::inherit())
+/// The emulator as a child process, once it says it is serving; its stderr is collected.
+struct Emulator {
+    child: Child,
+    log: std::sync::mpsc::Receiver<String>,
 }
 
-fn virtual_motor_with(extra: &[&str], stderr: Stdio) -> Child {
-    let child = Command::new(bin())
-        .args(["virtual-motor", "--iface", "vcan0", "--duration", "60"])
+fn virtual_motor(extra: &[&str]) -> Emulator {
+    use std::io::BufRead;
+    let mut child = Command::new(bin())
+        .args(["virtual-motor", "--iface", "vcan0", "--duration", "120"])
         .args(extra)
         .stdout(Stdio::null())
-        .stderr(stderr)
+        .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(500));
-    child
+    let (tx, log) = std::sync::mpsc::channel();
+    let stderr = child.stderr.take().unwrap();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(stderr).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    let first = log.recv_timeout(Duration::from_secs(60)).expect("the emulator starts");
+    assert!(first.contains("serving"), "{first}");
+    Emulator { child, log }
+}
+
+/// Stop the emulator (SIGTERM) and return what it printed: its final stored command.
+fn stop_emulator(mut vm: Emulator) -> String {
+    let _ = Command::new("kill").args(["-TERM", &vm.child.id().to_string()]).status();
+    let _ = vm.child.wait();
+    vm.log.iter().collect::<Vec<_>>().join("\n")
 }
 
 fn spec() -> MotorSpec {
@@ -78,9 +96,9 @@ fn spec() -> MotorSpec {
 #[test]
 #[ignore = "runs inside the vcan VM (see socketcan_path_inside_the_vcan_vm)"]
 fn inside_vm_driver_exchanges_with_the_virtual_motor() {
-    let mut vm = virtual_motor(&[]);
+    let vm = virtual_motor(&[]);
     let bus = SocketCanBus::open("vcan0", &[0, 1]).unwrap();
-    let mut m = CanMotor::new(bus, spec(), 1, Duration::from_millis(50));
+    let mut m = CanMotor::new(bus, spec(), 1, Duration::from_millis(500));
     m.enable().unwrap();
     let n = 500;
     let mut rtt = Vec::with_capacity(n);
@@ -98,16 +116,16 @@ fn inside_vm_driver_exchanges_with_the_virtual_motor() {
     );
     m.disable().unwrap();
     assert_eq!(m.stats().missed, 0);
-    vm.kill().ok();
-    vm.wait().ok();
+    let log = stop_emulator(vm);
+    assert!(log.contains("motor mode off"), "{log}");
 }
 
 #[test]
 #[ignore = "runs inside the vcan VM (see socketcan_path_inside_the_vcan_vm)"]
 fn inside_vm_faults_surface_over_socketcan() {
-    let mut vm = virtual_motor(&["--drop-every", "4", "--error-after", "60:3"]);
+    let vm = virtual_motor(&["--drop-every", "4", "--error-after", "60:3"]);
     let bus = SocketCanBus::open("vcan0", &[0, 1]).unwrap();
-    let mut m = CanMotor::new(bus, spec(), 1, Duration::from_millis(20));
+    let mut m = CanMotor::new(bus, spec(), 1, Duration::from_millis(100));
     while m.enable().is_err() {}
     let mut missed = 0;
     let mut fault = None;
@@ -124,23 +142,30 @@ fn inside_vm_faults_surface_over_socketcan() {
     assert!(missed > 0, "dropped replies are reported");
     assert_eq!(fault, Some(pendulum::runtime::motor::HwError::MotorFault(3)), "OVER_VOLTAGE arrives");
     let _ = m.disable();
-    vm.kill().ok();
-    vm.wait().ok();
+    stop_emulator(vm);
 }
 
-const CAN_PROFILE: [&str; 4] = ["--set", "motor.backend=can", "--set", "motor.interface=vcan0"];
-
-/// Stop the emulator (SIGTERM) and return what it printed: its final stored command.
-fn stop_emulator(vm: Child) -> String {
-    let _ = Command::new("kill").args(["-TERM", &vm.id().to_string()]).status();
-    let out = vm.wait_with_output().unwrap();
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+/// The sim profile on the CAN backend; timing budgets widened because the VM's CPU is
+/// emulated (this checks the SocketCAN path, not real-time performance).
+const CAN_PROFILE: [&str; 12] = [
+    "--set",
+    "motor.backend=can",
+    "--set",
+    "motor.interface=vcan0",
+    "--set",
+    "safety.reply_timeout_ms=100",
+    "--set",
+    "safety.max_missed_replies=50",
+    "--set",
+    "safety.max_overruns=100000",
+    "--set",
+    "loop.rate_hz=100",
+];
 
 #[test]
 #[ignore = "runs inside the vcan VM (see socketcan_path_inside_the_vcan_vm)"]
 fn inside_vm_whole_session_swings_up_over_socketcan() {
-    let vm = virtual_motor_with(&[], Stdio::piped());
+    let vm = virtual_motor(&[]);
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("s.json");
     let out = Command::new(bin())
@@ -164,7 +189,7 @@ fn inside_vm_whole_session_swings_up_over_socketcan() {
 #[test]
 #[ignore = "runs inside the vcan VM (see socketcan_path_inside_the_vcan_vm)"]
 fn inside_vm_sigterm_disables_the_motor_over_socketcan() {
-    let vm = virtual_motor_with(&[], Stdio::piped());
+    let vm = virtual_motor(&[]);
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("s.json");
     let child = Command::new(bin())
