@@ -3,9 +3,11 @@
 //! The crate is a library plus the `pendulum` binary. Every layer lives in its own module:
 //! the pure plant model ([`plant`]), integrators and the offline simulator ([`sim`]),
 //! trajectory files ([`traj`]), typed profiles and presets ([`config`]), controllers
-//! ([`controllers`]), the CAN protocol and motor specs ([`hardware`]) and the command-line
-//! front end ([`cli`]). See `docs/ARCHITECTURE.md` for the data flow.
+//! ([`controllers`]), the CAN protocol and motor specs ([`hardware`]), the benchmark,
+//! leaderboards and plots ([`analysis`]) and the command-line front end ([`cli`]).
+//! See `docs/ARCHITECTURE.md` for the data flow.
 
+pub mod analysis;
 pub mod cli;
 pub mod config;
 pub mod controllers;

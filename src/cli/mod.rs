@@ -1,5 +1,6 @@
 //! The command line: one file per subcommand. `main.rs` only calls [`main`].
 
+pub mod bench;
 pub mod common;
 pub mod controllers;
 pub mod demo;
@@ -24,6 +25,8 @@ pub enum Command {
     Sim(sim::SimArgs),
     /// List the controller presets with kind and description.
     Controllers(controllers::ControllersArgs),
+    /// Benchmark controller presets with the reference's eight criteria.
+    Bench(bench::BenchArgs),
     /// The headless demo run when no subcommand is given.
     Demo(demo::DemoArgs),
 }
@@ -35,6 +38,7 @@ pub fn main() -> ExitCode {
         Some(Command::Sim(a)) => sim::run(&a),
         Some(Command::Controllers(a)) => controllers::run(&a),
         Some(Command::Demo(a)) => demo::run(&a),
+        Some(Command::Bench(a)) => bench::run(&a),
         None => demo::run(&demo::DemoArgs::default()),
     };
     match result {

@@ -1,0 +1,16 @@
+//! Analysis: the controller benchmark, the leaderboards and the plots (spec §8).
+//!
+//! * [`criteria`] — one run of each benchmark check, the goal test, touch vs stay.
+//! * [`benchmark`] — the eight criteria over many seeded runs, in parallel.
+//! * [`mt19937`], [`npmath`] — numpy's legacy RNG and reductions, for reproducible draws and means.
+//! * [`report`] — benchmark files (TOML, JSON; the reference's YAML for reading).
+//! * [`progress`] — the progress bar.
+
+pub mod benchmark;
+pub mod criteria;
+pub mod mt19937;
+pub mod npmath;
+pub mod progress;
+pub mod report;
+
+pub use benchmark::{BenchConfig, BenchError, BenchResult, StayResult, TORQUE_LIMITS_NM, run_benchmark};

@@ -1,0 +1,175 @@
+//! `pendulum bench PRESET...`: the reference benchmark's eight criteria for each preset.
+//!
+//! Definitions, RNG order and the strict `_stay` variants: [`crate::analysis::benchmark`].
+//! The plant is the profile's `[pendulum]` (default: the built-in sim profile, i.e. the reference
+//! benchmark example's m 0.57288, l 0.5, b 0.10, F_c 0, τmax 2.5). Results go to stdout as a table
+//! and, on request, to a TOML (`--out`) and a JSON (`--json`) file with the reference's keys.
+
+use super::CliError;
+use super::common::{ProfileArgs, parse_seconds, write_json};
+use crate::analysis::benchmark::ControllerFactory;
+use crate::analysis::progress::{Progress, with_bar};
+use crate::analysis::report::{BenchReport, to_json, to_toml};
+use crate::analysis::{BenchConfig, BenchResult, run_benchmark};
+use crate::config::Profile;
+use crate::config::preset::Preset;
+use crate::controllers::build::{build_from_preset, resolve_preset};
+use crate::controllers::{Controller, ZeroTorque};
+use clap::Args;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Arguments of `pendulum bench`.
+#[derive(Debug, Clone, Args)]
+pub struct BenchArgs {
+    /// Controller presets: names (file stems in controllers/), paths, or `none`.
+    #[arg(required = true, value_name = "PRESET")]
+    pub presets: Vec<String>,
+    /// Profile and overrides (the simulated plant and the controllers' model).
+    #[command(flatten)]
+    pub profile: ProfileArgs,
+    /// Time step, s.
+    #[arg(long, default_value = "0.01", value_parser = parse_seconds, allow_hyphen_values = true)]
+    pub dt: f64,
+    /// Duration of a run, s (the torque-limit check runs 10× as long).
+    #[arg(long, default_value = "10", value_parser = parse_seconds, allow_hyphen_values = true)]
+    pub max_time: f64,
+    /// Runs per check (the reference's published table used 100).
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub iterations: u32,
+    /// Seed of the random numbers (as numpy's `np.random.seed`).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    /// Skip the strict `_stay` variants; runs then stop at the first touch like the reference.
+    #[arg(long)]
+    pub no_stay: bool,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
+    pub threads: Option<u32>,
+    /// Write the results as TOML.
+    #[arg(long, value_name = "FILE.toml")]
+    pub out: Option<PathBuf>,
+    /// Write the results as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+}
+
+/// A display name and a factory of fresh controllers for one preset argument.
+pub struct PresetFactory {
+    /// Name used in tables and files (the argument, or the file stem of a path).
+    pub name: String,
+    /// Builds a controller with the goal set.
+    pub make: Box<ControllerFactory<'static>>,
+}
+
+/// Resolve, load and test-build a preset (`none` = zero torque); errors are bad input.
+pub fn preset_factory(arg: &str, profile: &Profile) -> Result<PresetFactory, CliError> {
+    if arg == "none" {
+        let make = || -> Result<Box<dyn Controller>, String> { Ok(Box::new(ZeroTorque)) };
+        return Ok(PresetFactory { name: "none".into(), make: Box::new(make) });
+    }
+    let path = resolve_preset(arg, None).map_err(CliError::input)?;
+    let preset = Preset::load(&path).map_err(CliError::input)?;
+    let model = profile.pendulum;
+    build_from_preset(&preset, &model, 0).map_err(CliError::input)?;
+    let name = if arg.contains('/') || arg.ends_with(".toml") { stem(&path) } else { arg.to_string() };
+    let make = move || build_from_preset(&preset, &model, 0).map_err(|e| e.to_string());
+    Ok(PresetFactory { name, make: Box::new(make) })
+}
+
+fn stem(p: &Path) -> String {
+    p.file_stem().map_or_else(|| p.display().to_string(), |s| s.to_string_lossy().into_owned())
+}
+
+/// Run `pendulum bench`.
+pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
+    let profile = a.profile.load()?;
+    let factories = a.presets.iter().map(|p| preset_factory(p, &profile)).collect::<Result<Vec<_>, _>>()?;
+    let cfg = BenchConfig {
+        plant: profile.pendulum,
+        dt_s: a.dt,
+        max_time_s: a.max_time,
+        iterations: a.iterations as usize,
+        seed: a.seed,
+        stay: !a.no_stay,
+    };
+    cfg.validate().map_err(CliError::input)?;
+    let results = with_threads(a.threads, || bench_all(&cfg, &factories))??;
+    let report = BenchReport { profile: profile.name.clone(), profile_hash: profile.hash(), config: cfg, results };
+    if let Some(path) = &a.out {
+        std::fs::write(path, to_toml(&report))
+            .map_err(|e| CliError::Failed(format!("{}: cannot write: {e}", path.display())))?;
+    }
+    if let Some(path) = &a.json {
+        write_json(path, &to_json(&report))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Run `f` on a rayon pool of `threads` workers (default: the global pool).
+pub fn with_threads<R: Send>(threads: Option<u32>, f: impl FnOnce() -> R + Send) -> Result<R, CliError> {
+    match threads {
+        None => Ok(f()),
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(n as usize).build().map_err(CliError::failed)?;
+            Ok(pool.install(f))
+        }
+    }
+}
+
+fn bench_all(cfg: &BenchConfig, factories: &[PresetFactory]) -> Result<Vec<(String, BenchResult)>, CliError> {
+    print_header(cfg.stay);
+    let mut out = Vec::with_capacity(factories.len());
+    let start = Instant::now();
+    for f in factories {
+        let t0 = Instant::now();
+        let progress = Progress::new(cfg.total_runs());
+        let label = format!("bench {:<20}", f.name);
+        let r =
+            with_bar(&label, &progress, || run_benchmark(cfg, f.make.as_ref(), &progress)).map_err(CliError::failed)?;
+        print_row(&f.name, &r, t0.elapsed().as_secs_f64());
+        out.push((f.name.clone(), r));
+    }
+    eprintln!(
+        "{} preset(s), {} iterations each, in {:.3} s",
+        factories.len(),
+        cfg.iterations,
+        start.elapsed().as_secs_f64()
+    );
+    Ok(out)
+}
+
+fn print_header(stay: bool) {
+    let extra = if stay { " | swing-up stay [s] | cons./rob./sens. stay | min τ stay" } else { "" };
+    println!(
+        "| preset | frequency [Hz] | swing-up [s] | energy [J] | smoothness [N·m] | consistency | robustness | sensitivity | torque limits | min τ [N·m]{extra} | wall [s] |"
+    );
+    let cols = if stay { 15 } else { 12 };
+    println!("|{}", "---|".repeat(cols));
+}
+
+fn print_row(name: &str, r: &BenchResult, wall_s: f64) {
+    let stay = r.stay.map_or(String::new(), |s| {
+        format!(
+            " | {:.4} | {}/{}/{} | {}",
+            s.swingup_time_stay,
+            s.consistency_stay,
+            s.robustness_stay,
+            s.sensitivity_stay,
+            s.min_successful_torque_stay
+        )
+    });
+    println!(
+        "| {name} | {:.0} | {:.4} | {:.6} | {:.6} | {} | {} | {} | {} | {}{stay} | {wall_s:.3} |",
+        r.frequency,
+        r.swingup_time,
+        r.energy,
+        r.smoothness,
+        r.consistency,
+        r.robustness,
+        r.sensitivity,
+        r.reduced_torque_limit,
+        r.min_successful_torque
+    );
+}
