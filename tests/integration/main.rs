@@ -2,6 +2,7 @@
 
 #![allow(clippy::unwrap_used, missing_docs)]
 
+mod analysis;
 mod cli;
 mod closed_loop;
 mod fixtures;

@@ -1,0 +1,176 @@
+//! The benchmark criteria on controllers with known answers, seed reproducibility, the
+//! reference's published seed-0 result, the leaderboard metrics, plots and bad arguments.
+
+use pendulum::analysis::benchmark::ControllerFactory;
+use pendulum::analysis::criteria::{EpisodeSpec, RunSetup, episode, in_goal, regular_execution};
+use pendulum::analysis::mt19937::Mt19937;
+use pendulum::analysis::progress::Progress;
+use pendulum::analysis::{BenchConfig, BenchResult, run_benchmark};
+use pendulum::config::Profile;
+use pendulum::controllers::{Controller, ZeroTorque, build_controller};
+use pendulum::plant::{PendulumParams, State};
+use pendulum::sim::Integrator;
+use std::f64::consts::PI;
+use std::process::{Command, Output};
+
+fn bench(name: &str, iterations: usize, seed: u32) -> BenchResult {
+    let profile = Profile::builtin_sim(&[]).unwrap();
+    let name = name.to_string();
+    let make = move || -> Result<Box<dyn Controller>, String> {
+        build_controller(&name, &profile).map(|(c, _)| c).map_err(|e| e.to_string())
+    };
+    let make: &ControllerFactory = &make;
+    let mut cfg = BenchConfig::reference(PendulumParams::reference_benchmark());
+    cfg.iterations = iterations;
+    cfg.seed = seed;
+    run_benchmark(&cfg, make, &Progress::new(cfg.total_runs())).unwrap()
+}
+
+fn without_frequency(mut r: BenchResult) -> BenchResult {
+    r.frequency = 0.0;
+    r
+}
+
+#[test]
+fn zero_torque_never_swings_up_and_uses_no_energy() {
+    let r = bench("none", 20, 0);
+    assert_eq!(r.swingup_time, f64::INFINITY);
+    assert_eq!(r.swingup_successes, 0);
+    assert_eq!(r.energy, 0.0, "zero torque: every step equals the zero-torque reference step");
+    assert_eq!(r.smoothness, 0.0);
+    assert_eq!((r.robustness, r.sensitivity), (0, 0), "free swings from [0, 0] never reach the top");
+    assert_eq!((r.reduced_torque_limit, r.min_successful_torque), (0, f64::INFINITY));
+    // consistency: exactly the random starts whose free motion passes through the goal region,
+    // with the starts drawn as the reference (after the 2 × 1000 draws of the speed test)
+    let mut rng = Mt19937::new(0);
+    (0..2000).for_each(|_| {
+        rng.rand();
+    });
+    let p = PendulumParams::reference_benchmark();
+    let mut expected = 0;
+    for _ in 0..20 {
+        let th = rng.rand() * 2.0 * PI - PI;
+        let mut x = State::new(th, rng.rand() * 6.0 * PI - 3.0 * PI);
+        let mut t = 0.0;
+        while t < 10.0 {
+            x = Integrator::Rk4.step(&p, &x, 0.0, 0.01);
+            t += 0.01;
+            if in_goal(&x) {
+                expected += 1;
+                break;
+            }
+        }
+    }
+    assert_eq!(r.consistency, expected);
+    assert_eq!(r.controller_errors, 0);
+}
+
+#[test]
+fn lqr_started_at_the_top_succeeds_at_time_zero() {
+    let profile = Profile::builtin_sim(&[]).unwrap();
+    let (mut c, _) = build_controller("lqr", &profile).unwrap();
+    let spec = EpisodeSpec {
+        plant: profile.pendulum,
+        x0: State::UPRIGHT,
+        dt_s: 0.01,
+        limit_s: 10.0,
+        clip_nm: f64::INFINITY,
+        stop_at_touch: false,
+    };
+    let o = episode(&spec, c.as_mut(), &mut |_, _| 0.0);
+    assert_eq!(o.goal.touch_s, Some(0.0), "the first step already lands in the goal region");
+    assert_eq!(o.goal.stay_s, Some(0.0), "and it never leaves");
+    assert_eq!(o.steps, 1001, "accumulated time reaches 10 s after 1001 steps");
+    let stop = episode(&EpisodeSpec { stop_at_touch: true, ..spec }, c.as_mut(), &mut |_, _| 0.0);
+    assert_eq!(stop.steps, 1, "the reference loop stops at the first success");
+}
+
+#[test]
+fn regular_execution_of_zero_torque_runs_all_steps() {
+    let setup = RunSetup { plant: PendulumParams::reference_benchmark(), dt_s: 0.01, max_time_s: 10.0 };
+    let o = regular_execution(&setup, &mut ZeroTorque);
+    assert_eq!(o.run.steps, 1000, "int(max_time/dt) steps");
+    assert_eq!((o.energy_j, o.smoothness_nm), (0.0, 0.0));
+    assert_eq!(o.run.goal.touch_s, None);
+}
+
+#[test]
+fn energy_shaping_lqr_matches_the_reference_seed_0() {
+    // measured-baselines.md: the reference benchmarker, seed 0, 10 iterations
+    let r = bench("energy-shaping-lqr", 10, 0);
+    assert_eq!((r.consistency, r.robustness, r.sensitivity), (10, 10, 7));
+    assert_eq!((r.reduced_torque_limit, r.min_successful_torque), (6, 1.0));
+    assert!((r.swingup_time - 1.89).abs() < 1e-9, "{}", r.swingup_time);
+    assert!((r.energy - 6.350063).abs() < 1e-6, "{}", r.energy);
+    assert!((r.smoothness - 0.0651227).abs() < 1e-7, "{}", r.smoothness);
+    let s = r.stay.unwrap();
+    assert!(s.swingup_time_stay >= r.swingup_time);
+    assert!(s.consistency_stay <= r.consistency && s.robustness_stay <= r.robustness);
+    assert!(s.sensitivity_stay <= r.sensitivity && s.reduced_torque_limit_stay <= r.reduced_torque_limit);
+}
+
+#[test]
+fn same_seed_same_result_other_seed_differs() {
+    let a = without_frequency(bench("lqr", 30, 0));
+    let b = without_frequency(bench("lqr", 30, 0));
+    assert_eq!(a, b);
+    let c = without_frequency(bench("lqr", 30, 1));
+    assert_ne!(a.consistency, c.consistency, "random starts differ with the seed");
+}
+
+fn pendulum(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pendulum")).args(args).output().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn bench_cli_is_reproducible_across_thread_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut outputs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.path().join(format!("b{threads}.json"));
+        let o = pendulum(&[
+            "bench",
+            "energy-shaping-lqr",
+            "none",
+            "--iterations",
+            "12",
+            "--seed",
+            "3",
+            "--threads",
+            threads,
+            "--json",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        for name in ["energy-shaping-lqr", "none"] {
+            let r = v["results"][name].as_object_mut().unwrap();
+            for key in ["frequency", "swingup_time", "energy", "smoothness", "consistency", "iterations"] {
+                assert!(r.contains_key(key), "{key} missing");
+            }
+            r.remove("frequency");
+        }
+        assert_eq!(v["results"]["none"]["swingup_time"], "inf");
+        outputs.push(v);
+    }
+    assert_eq!(outputs[0], outputs[1]);
+}
+
+#[test]
+fn bench_rejects_bad_arguments_with_exit_2() {
+    let cases: [(&[&str], &str); 4] = [
+        (&["bench", "no-such-preset"], "no controller preset 'no-such-preset'"),
+        (&["bench", "lqr", "--dt", "-0.01"], "'-0.01' is not a duration"),
+        (&["bench", "lqr", "--iterations", "0"], "0 is not in 1..=1000000"),
+        (&["bench", "lqr", "--max-time", "0.001"], "'max_time' = 0.001"),
+    ];
+    for (args, message) in cases {
+        let o = pendulum(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(message), "{args:?}: {}", stderr(&o));
+    }
+}
