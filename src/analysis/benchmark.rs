@@ -64,6 +64,9 @@ pub struct BenchConfig {
     pub seed: u32,
     /// Also compute the strict `_stay` variants (runs then go on to their time limit).
     pub stay: bool,
+    /// Run the frequency check (its 2000 draws come first; off, as in the robustness
+    /// leaderboard, the other draws start at the beginning of the stream and `frequency` is NaN).
+    pub speed: bool,
 }
 
 /// Why a benchmark could not run.
@@ -87,7 +90,7 @@ pub enum BenchError {
 impl BenchConfig {
     /// The reference example's setup: dt 0.01 s, max time 10 s, 100 iterations, seed 0.
     pub fn reference(plant: PendulumParams) -> Self {
-        Self { plant, dt_s: 0.01, max_time_s: 10.0, iterations: 100, seed: 0, stay: true }
+        Self { plant, dt_s: 0.01, max_time_s: 10.0, iterations: 100, seed: 0, stay: true, speed: true }
     }
 
     /// Check the settings.
@@ -202,10 +205,7 @@ pub fn run_benchmark(
     cfg.validate()?;
     let pool = Pool::new(make);
     let mut rng = Mt19937::new(cfg.seed);
-    let pos: Vec<f64> = (0..SPEED_CALLS).map(|_| rng.rand() * 2.0 * PI - PI).collect();
-    let vel: Vec<f64> = (0..SPEED_CALLS).map(|_| rng.rand() * 4.0 * PI - 2.0 * PI).collect();
-    let speed_states: Vec<State> = pos.iter().zip(&vel).map(|(&p, &v)| State::new(p, v)).collect();
-    let frequency = pool.with(|c| controller_frequency_hz(c, &speed_states, SPEED_PASSES))?;
+    let frequency = if cfg.speed { frequency(&pool, &mut rng)? } else { f64::NAN };
     let starts: Vec<State> = (0..cfg.iterations)
         .map(|_| {
             let p = rng.rand() * 2.0 * PI - PI;
@@ -224,6 +224,14 @@ pub fn run_benchmark(
     let (robust, sens) = chain?;
     let (regular, (consist, torque)) = rest;
     Ok(aggregate(cfg, frequency, &regular?, &consist?, &robust, &sens, torque?))
+}
+
+/// `check_speed`: 1000 positions, then 1000 velocities, then the timed calls.
+fn frequency(pool: &Pool<'_>, rng: &mut Mt19937) -> Result<f64, BenchError> {
+    let pos: Vec<f64> = (0..SPEED_CALLS).map(|_| rng.rand() * 2.0 * PI - PI).collect();
+    let vel: Vec<f64> = (0..SPEED_CALLS).map(|_| rng.rand() * 4.0 * PI - 2.0 * PI).collect();
+    let states: Vec<State> = pos.iter().zip(&vel).map(|(&p, &v)| State::new(p, v)).collect();
+    pool.with(|c| controller_frequency_hz(c, &states, SPEED_PASSES))
 }
 
 fn par_runs<R: Send>(

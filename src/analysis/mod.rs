@@ -3,11 +3,13 @@
 //! * [`criteria`] — one run of each benchmark check, the goal test, touch vs stay.
 //! * [`benchmark`] — the eight criteria over many seeded runs, in parallel.
 //! * [`mt19937`], [`npmath`] — numpy's legacy RNG and reductions, for reproducible draws and means.
+//! * [`leaderboard`] — the reference's simulation and robustness leaderboards.
 //! * [`report`] — benchmark files (TOML, JSON; the reference's YAML for reading).
 //! * [`progress`] — the progress bar.
 
 pub mod benchmark;
 pub mod criteria;
+pub mod leaderboard;
 pub mod mt19937;
 pub mod npmath;
 pub mod progress;

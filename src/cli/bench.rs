@@ -93,6 +93,7 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
         iterations: a.iterations as usize,
         seed: a.seed,
         stay: !a.no_stay,
+        speed: true,
     };
     cfg.validate().map_err(CliError::input)?;
     let results = with_threads(a.threads, || bench_all(&cfg, &factories))??;

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod common;
 pub mod controllers;
 pub mod demo;
+pub mod leaderboard;
 pub mod sim;
 
 use clap::{Parser, Subcommand};
@@ -27,6 +28,8 @@ pub enum Command {
     Controllers(controllers::ControllersArgs),
     /// Benchmark controller presets with the reference's eight criteria.
     Bench(bench::BenchArgs),
+    /// The reference's simulation and robustness leaderboards (Markdown and CSV).
+    Leaderboard(leaderboard::LeaderboardArgs),
     /// The headless demo run when no subcommand is given.
     Demo(demo::DemoArgs),
 }
@@ -39,6 +42,7 @@ pub fn main() -> ExitCode {
         Some(Command::Controllers(a)) => controllers::run(&a),
         Some(Command::Demo(a)) => demo::run(&a),
         Some(Command::Bench(a)) => bench::run(&a),
+        Some(Command::Leaderboard(a)) => leaderboard::run(&a),
         None => demo::run(&demo::DemoArgs::default()),
     };
     match result {

@@ -1,0 +1,133 @@
+//! `pendulum leaderboard [PRESET...]`: the reference's simulation and robustness leaderboards.
+//!
+//! Definitions: [`crate::analysis::leaderboard`]. Default presets: every shipped preset. Default
+//! plant: the built-in sim profile with the leaderboard's `sim_parameters.py` changes
+//! (F_c 0.093 N·m, τmax 2.0 N·m); `--profile` replaces it, `--set` adjusts either.
+//! Writes `simulation_leaderboard.{md,csv}`, `robustness_leaderboard.{md,csv}` and each run as
+//! `data/<preset>/sim_swingup.csv` under `--out-dir`, and prints the Markdown tables.
+
+use super::CliError;
+use super::bench::{preset_factory, with_threads};
+use super::common::ProfileArgs;
+use crate::analysis::leaderboard::{RobustEntry, RunData, SimEntry, robustness_tables, sim_metrics, simulation_tables};
+use crate::analysis::progress::Progress;
+use crate::analysis::{BenchConfig, run_benchmark};
+use crate::config::preset::Preset;
+use crate::config::{Override, Profile};
+use crate::controllers::build::{list_presets, resolve_preset};
+use crate::plant::State;
+use crate::sim::{Integrator, NoHooks, SimSpec, simulate};
+use crate::traj::{Trajectory, write_csv};
+use clap::Args;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// The leaderboard's plant changes to the built-in profile (`leaderboard/simulation/sim_parameters.py`).
+pub const LEADERBOARD_OVERRIDES: [&str; 2] = ["pendulum.coulomb_nm=0.093", "pendulum.torque_limit_nm=2.0"];
+
+/// Arguments of `pendulum leaderboard`.
+#[derive(Debug, Clone, Args)]
+pub struct LeaderboardArgs {
+    /// Presets to rank (default: every shipped preset).
+    #[arg(value_name = "PRESET")]
+    pub presets: Vec<String>,
+    /// Profile and overrides (default: built-in sim profile with F_c 0.093, τmax 2.0).
+    #[command(flatten)]
+    pub profile: ProfileArgs,
+    /// Runs per robustness check.
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub iterations: u32,
+    /// Seed of the robustness checks' random numbers.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
+    pub threads: Option<u32>,
+    /// Output directory.
+    #[arg(long, default_value = "leaderboard")]
+    pub out_dir: PathBuf,
+}
+
+fn load_profile(a: &ProfileArgs) -> Result<Profile, CliError> {
+    let mut overrides = Vec::new();
+    if a.profile.is_none() {
+        for o in LEADERBOARD_OVERRIDES {
+            overrides.push(o.parse::<Override>().map_err(CliError::failed)?);
+        }
+    }
+    for s in &a.set {
+        overrides.push(s.parse::<Override>().map_err(CliError::input)?);
+    }
+    Profile::load_or_builtin(a.profile.as_deref(), &overrides).map_err(CliError::input)
+}
+
+fn preset_names(given: &[String]) -> Vec<String> {
+    if !given.is_empty() {
+        return given.to_vec();
+    }
+    list_presets().iter().filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned())).collect()
+}
+
+fn description(name: &str) -> String {
+    if name == "none" {
+        return "zero torque".into();
+    }
+    resolve_preset(name, None).ok().and_then(|p| Preset::load(&p).ok()).map(|p| p.description).unwrap_or_default()
+}
+
+/// Run `pendulum leaderboard`.
+pub fn run(a: &LeaderboardArgs) -> Result<ExitCode, CliError> {
+    let profile = load_profile(&a.profile)?;
+    let names = preset_names(&a.presets);
+    let factories = names.iter().map(|n| preset_factory(n, &profile)).collect::<Result<Vec<_>, _>>()?;
+    let cfg = BenchConfig {
+        iterations: a.iterations as usize,
+        seed: a.seed,
+        stay: false,
+        speed: false,
+        ..BenchConfig::reference(profile.pendulum)
+    };
+    std::fs::create_dir_all(&a.out_dir).map_err(|e| CliError::Failed(format!("{}: {e}", a.out_dir.display())))?;
+    let mut sim = Vec::new();
+    let mut robust = Vec::new();
+    for f in &factories {
+        let mut c = (f.make)().map_err(CliError::failed)?;
+        let traj = swingup(&profile, c.as_mut())?;
+        let dir = a.out_dir.join("data").join(&f.name);
+        std::fs::create_dir_all(&dir).map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
+        write_csv(dir.join("sim_swingup.csv"), &traj).map_err(CliError::failed)?;
+        let data = RunData {
+            time_s: traj.time_s(),
+            pos_rad: traj.pos_rad(),
+            vel_rad_s: traj.vel_rad_s(),
+            torque_nm: traj.torque_nm(),
+        };
+        sim.push(SimEntry { name: f.name.clone(), description: description(&f.name), metrics: sim_metrics(&data) });
+        let progress = Progress::new(cfg.total_runs());
+        let result =
+            with_threads(a.threads, || run_benchmark(&cfg, f.make.as_ref(), &progress))?.map_err(CliError::failed)?;
+        robust.push(RobustEntry { name: f.name.clone(), result });
+    }
+    let (sim_md, sim_csv) = simulation_tables(&sim);
+    let (rob_md, rob_csv) = robustness_tables(&robust);
+    write(&a.out_dir, "simulation_leaderboard.md", &sim_md)?;
+    write(&a.out_dir, "simulation_leaderboard.csv", &sim_csv)?;
+    write(&a.out_dir, "robustness_leaderboard.md", &rob_md)?;
+    write(&a.out_dir, "robustness_leaderboard.csv", &rob_csv)?;
+    println!("## Simulation leaderboard\n\n{sim_md}\n## Robustness leaderboard\n\n{rob_md}");
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The leaderboard run: `int(tf/dt)` = 1000 steps of 0.01 s from [0, 0] (`simulate_and_animate`).
+fn swingup(profile: &Profile, c: &mut dyn crate::controllers::Controller) -> Result<Trajectory, CliError> {
+    let (dt, tf) = (0.01, 10.0);
+    let steps = (tf / dt) as usize;
+    let spec = SimSpec { t0_s: 0.0, tf_s: (steps as f64 - 0.5) * dt, dt_s: dt, integrator: Integrator::Rk4 };
+    let r = simulate(&profile.pendulum, State::DOWN, &spec, c, &mut NoHooks).map_err(CliError::failed)?;
+    super::sim::to_trajectory(&r)
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> Result<(), CliError> {
+    let p = dir.join(name);
+    std::fs::write(&p, text).map_err(|e| CliError::Failed(format!("{}: cannot write: {e}", p.display())))
+}
