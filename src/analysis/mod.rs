@@ -4,6 +4,7 @@
 //! * [`benchmark`] — the eight criteria over many seeded runs, in parallel.
 //! * [`mt19937`], [`npmath`] — numpy's legacy RNG and reductions, for reproducible draws and means.
 //! * [`leaderboard`] — the reference's simulation and robustness leaderboards.
+//! * [`plot`] — PNG plots of runs, policies and benchmark results.
 //! * [`report`] — benchmark files (TOML, JSON; the reference's YAML for reading).
 //! * [`progress`] — the progress bar.
 
@@ -12,6 +13,7 @@ pub mod criteria;
 pub mod leaderboard;
 pub mod mt19937;
 pub mod npmath;
+pub mod plot;
 pub mod progress;
 pub mod report;
 

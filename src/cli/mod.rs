@@ -5,6 +5,7 @@ pub mod common;
 pub mod controllers;
 pub mod demo;
 pub mod leaderboard;
+pub mod plot;
 pub mod sim;
 
 use clap::{Parser, Subcommand};
@@ -30,6 +31,8 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// The reference's simulation and robustness leaderboards (Markdown and CSV).
     Leaderboard(leaderboard::LeaderboardArgs),
+    /// PNG plots: a run's time series, a controller's policy, benchmark bar charts.
+    Plot(plot::PlotArgs),
     /// The headless demo run when no subcommand is given.
     Demo(demo::DemoArgs),
 }
@@ -43,6 +46,7 @@ pub fn main() -> ExitCode {
         Some(Command::Demo(a)) => demo::run(&a),
         Some(Command::Bench(a)) => bench::run(&a),
         Some(Command::Leaderboard(a)) => leaderboard::run(&a),
+        Some(Command::Plot(a)) => plot::run(&a),
         None => demo::run(&demo::DemoArgs::default()),
     };
     match result {

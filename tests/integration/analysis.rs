@@ -174,3 +174,54 @@ fn bench_rejects_bad_arguments_with_exit_2() {
         assert!(stderr(&o).contains(message), "{args:?}: {}", stderr(&o));
     }
 }
+
+fn is_png(path: &std::path::Path) -> bool {
+    std::fs::read(path).is_ok_and(|b| b.len() > 1000 && b.starts_with(b"\x89PNG\r\n\x1a\n"))
+}
+
+#[test]
+fn plots_are_written_as_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name);
+    let csv = p("run.csv");
+    let o = pendulum(&["sim", "--controller", "energy-shaping-lqr", "--tf", "3", "--out", csv.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = pendulum(&["plot", "run", csv.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(is_png(&csv.with_extension("png")));
+    let measured = crate::repo("data/reference/measured/energy_shaping.csv");
+    let o = pendulum(&["plot", "run", measured.to_str().unwrap(), "--out", p("m.png").to_str().unwrap()]);
+    assert!(o.status.success() && is_png(&p("m.png")), "{}", stderr(&o));
+    let o = pendulum(&["plot", "policy", "lqr", "--resolution", "20", "--out", p("pol.png").to_str().unwrap()]);
+    assert!(o.status.success() && is_png(&p("pol.png")), "{}", stderr(&o));
+    let toml = p("b.toml");
+    let o = pendulum(&["bench", "lqr", "none", "--iterations", "3", "--out", toml.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let yml = crate::repo("data/reference/benchmarks/energy_shaping/benchmark.yml");
+    let o = pendulum(&[
+        "plot",
+        "bench",
+        toml.to_str().unwrap(),
+        yml.to_str().unwrap(),
+        "--out",
+        p("b.png").to_str().unwrap(),
+    ]);
+    assert!(o.status.success() && is_png(&p("b.png")), "{}", stderr(&o));
+    let o = pendulum(&["plot", "run", p("missing.csv").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+#[test]
+fn leaderboard_writes_markdown_and_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let o = pendulum(&["leaderboard", "energy-shaping-lqr", "none", "--iterations", "5", "--out-dir", out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = std::fs::read_to_string(dir.path().join("simulation_leaderboard.md")).unwrap();
+    let first = md.lines().nth(2).unwrap();
+    assert!(first.starts_with("| energy-shaping-lqr |") && first.contains("| 1/1 |"), "{md}");
+    let csv = std::fs::read_to_string(dir.path().join("robustness_leaderboard.csv")).unwrap();
+    assert!(csv.starts_with("Controller,Consistency [%],"), "{csv}");
+    assert_eq!(csv.lines().count(), 3);
+    assert!(dir.path().join("data/none/sim_swingup.csv").is_file());
+}
