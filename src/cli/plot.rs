@@ -49,7 +49,7 @@ pub enum PlotKind {
         /// Velocity range ±V, rad/s.
         #[arg(long, default_value = "8", value_parser = parse_velocity)]
         vel_max: f64,
-        /// Output PNG (default: policy_<preset>.png).
+        /// Output PNG (default: policy_PRESET.png).
         #[arg(long)]
         out: Option<PathBuf>,
     },

@@ -136,22 +136,31 @@ fn draw_panel<DB: DrawingBackend>(
         Some(bar(0.0, v, row(i), COLOURS[entries[i].source % COLOURS.len()]))
     });
     chart.draw_series(bars).map_err(drawing_err)?;
-    let notes = vals.iter().enumerate().map(|(i, v)| {
-        let text = match v {
-            None => "n/a".to_string(),
-            Some(x) if x.is_infinite() => if key == "min_successful_torque" { "none" } else { "inf" }.to_string(),
-            Some(x) if share => format!("{x:.0}"),
-            Some(x) => format!("{x:.3}"),
-        };
-        let x = v.filter(|x| x.is_finite()).unwrap_or(0.0);
-        Text::new(
-            text,
-            (x, SegmentValue::CenterOf(row(i))),
-            TextStyle::from(("sans-serif", 13).into_font()).pos(Pos::new(HPos::Left, VPos::Center)),
-        )
-    });
-    chart.draw_series(notes).map_err(drawing_err)?;
+    chart.draw_series(notes(&vals, key, share, row)).map_err(drawing_err)?;
     Ok(())
+}
+
+/// The value written at the end of each bar (or where an infinite bar would be).
+fn notes(
+    vals: &[Option<f64>],
+    key: &str,
+    share: bool,
+    row: impl Fn(usize) -> usize,
+) -> Vec<Text<'static, (f64, SegmentValue<usize>), String>> {
+    let style = TextStyle::from(("sans-serif", 13).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    vals.iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let text = match v {
+                None => "n/a".to_string(),
+                Some(x) if x.is_infinite() => if key == "min_successful_torque" { "none" } else { "inf" }.to_string(),
+                Some(x) if share => format!("{x:.0}"),
+                Some(x) => format!("{x:.3}"),
+            };
+            let x = v.filter(|x| x.is_finite()).unwrap_or(0.0);
+            Text::new(text, (x, SegmentValue::CenterOf(row(i))), style.clone())
+        })
+        .collect()
 }
 
 fn bar<X: Clone>(x0: X, x1: X, i: usize, c: RGBColor) -> Rectangle<(X, SegmentValue<usize>)> {

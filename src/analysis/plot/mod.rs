@@ -1,5 +1,5 @@
 //! PNG plots (plotters, text from a bundled font): a run's time series ([`run`]), a
-//! controller's policy over the state space ([`policy`]), and benchmark bar charts ([`bench`]).
+//! controller's policy over the state space ([`policy`]), and benchmark bar charts ([`bench`](mod@bench)).
 
 pub mod bench;
 pub mod policy;
