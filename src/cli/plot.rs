@@ -35,6 +35,9 @@ pub enum PlotKind {
         /// Output PNG (default: the CSV's path with .png).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Title (default: the CSV's path).
+        #[arg(long)]
+        title: Option<String>,
     },
     /// A controller's torque over the state space.
     Policy {
@@ -81,10 +84,11 @@ fn plot_err(e: PlotError) -> CliError {
 /// Run `pendulum plot`.
 pub fn run(a: &PlotArgs) -> Result<ExitCode, CliError> {
     let out = match &a.what {
-        PlotKind::Run { file, out } => {
+        PlotKind::Run { file, out, title } => {
             let series = load_run(file).map_err(plot_err)?;
             let out = out.clone().unwrap_or_else(|| file.with_extension("png"));
-            plot_run(&series, &file.display().to_string(), &out).map_err(plot_err)?;
+            let title = title.clone().unwrap_or_else(|| file.display().to_string());
+            plot_run(&series, &title, &out).map_err(plot_err)?;
             out
         }
         PlotKind::Policy { preset, profile, resolution, vel_max, out } => {
