@@ -1,10 +1,13 @@
 //! The command line: one file per subcommand. `main.rs` only calls [`main`].
 
+pub mod bench;
 pub mod common;
 pub mod console;
 pub mod controllers;
 pub mod demo;
+pub mod leaderboard;
 pub mod motor;
+pub mod plot;
 pub mod run;
 pub mod sim;
 pub mod virtual_motor;
@@ -30,6 +33,12 @@ pub enum Command {
     Sim(sim::SimArgs),
     /// List the controller presets with kind and description.
     Controllers(controllers::ControllersArgs),
+    /// Benchmark controller presets with the reference's eight criteria.
+    Bench(bench::BenchArgs),
+    /// The reference's simulation and robustness leaderboards (Markdown and CSV).
+    Leaderboard(leaderboard::LeaderboardArgs),
+    /// PNG plots: a run's time series, a controller's policy, benchmark bar charts.
+    Plot(plot::PlotArgs),
     /// A headless demo: energy shaping + LQR swinging up the simulated pendulum.
     Demo(demo::DemoArgs),
     /// Run a whole headless session: arm, run, stop, disable.
@@ -48,6 +57,9 @@ pub fn main() -> ExitCode {
         Some(Command::Sim(a)) => sim::run(&a),
         Some(Command::Controllers(a)) => controllers::run(&a),
         Some(Command::Demo(a)) => demo::run(&a),
+        Some(Command::Bench(a)) => bench::run(&a),
+        Some(Command::Leaderboard(a)) => leaderboard::run(&a),
+        Some(Command::Plot(a)) => plot::run(&a),
         Some(Command::Run(a)) => run::run(&a),
         Some(Command::Motor(a)) => motor::run(&a),
         Some(Command::VirtualMotor(a)) => virtual_motor::run(&a),
