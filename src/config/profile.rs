@@ -51,6 +51,8 @@ pub struct MotorConfig {
 pub struct LoopConfig {
     /// Control rate, Hz.
     pub rate_hz: f64,
+    /// Ask the OS for real-time (SCHED_FIFO) scheduling of the control thread.
+    pub realtime: bool,
 }
 
 impl LoopConfig {
@@ -310,7 +312,7 @@ fn validate_loop(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<Lo
             v
         }
     };
-    Ok(LoopConfig { rate_hz })
+    Ok(LoopConfig { rate_hz, realtime: raw.loop_.realtime.as_ref().is_none_or(|f| *f.get_ref()) })
 }
 
 fn validate_safety(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<SafetyLimits, ConfigError> {

@@ -70,6 +70,8 @@ raw_section!(
     RawLoop {
         /// Hz
         rate_hz: f64,
+        /// ask for SCHED_FIFO for the control thread
+        realtime: bool,
     }
 );
 

@@ -22,6 +22,8 @@ pub struct SessionConfig {
     pub rest_velocity_rad_s: f64,
     /// Leave the loop after this many ticks (a backstop for batch runs).
     pub max_ticks: Option<u64>,
+    /// Ask for SCHED_FIFO scheduling of the control thread.
+    pub realtime: bool,
 }
 
 impl SessionConfig {
@@ -38,6 +40,7 @@ impl SessionConfig {
             params: profile.pendulum,
             rest_velocity_rad_s: DEFAULT_REST_VELOCITY_RAD_S,
             max_ticks: None,
+            realtime: profile.loop_.realtime,
         }
     }
 

@@ -31,6 +31,7 @@ pub mod config;
 pub mod estop;
 pub mod loop_;
 pub mod motor;
+pub mod realtime;
 pub mod safety;
 pub mod session;
 pub mod state;

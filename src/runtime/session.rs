@@ -183,7 +183,10 @@ fn run_loop(
     recorder: Option<SyncSender<Telemetry>>,
     shared: Shared,
 ) -> SessionReport {
-    let mut acc = StatsAccumulator::default();
+    let mut acc = StatsAccumulator {
+        realtime: runner.cfg.realtime && super::realtime::try_realtime().is_ok(),
+        ..Default::default()
+    };
     let stats_every = ((0.25 / runner.cfg.period_s) as u64).max(1);
     let mut last = Telemetry::default();
     let mut panics = 0u32;

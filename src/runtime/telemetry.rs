@@ -126,6 +126,8 @@ pub struct LoopStats {
     pub overruns: u64,
     /// Samples the recorder queue could not take.
     pub dropped_samples: u64,
+    /// Whether the control thread runs with real-time (SCHED_FIFO) scheduling.
+    pub realtime: bool,
 }
 
 /// Accumulates [`LoopStats`] in the loop.
@@ -139,6 +141,8 @@ pub struct StatsAccumulator {
     pub overruns: u64,
     /// Dropped recorder samples.
     pub dropped_samples: u64,
+    /// Real-time scheduling obtained.
+    pub realtime: bool,
 }
 
 impl StatsAccumulator {
@@ -156,6 +160,7 @@ impl StatsAccumulator {
             compute_max_s: self.compute.max_s(),
             overruns: self.overruns,
             dropped_samples: self.dropped_samples,
+            realtime: self.realtime,
         }
     }
 }
