@@ -9,7 +9,8 @@ use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 
 fn app(mode: Mode) -> AppState {
-    let profile = ProfileSummary::of(&Profile::builtin_sim(&[]).unwrap());
+    let mut profile = ProfileSummary::of(&Profile::builtin_sim(&[]).unwrap());
+    profile.hash = "0123456789abcdef".into(); // profile edits must not churn the screens
     let presets = ["energy-shaping-lqr", "lqr", "tvlqr", "pid", "gravity-compensation"]
         .iter()
         .map(|n| PresetEntry { name: n.to_string(), kind: "k".into(), description: String::new() })
