@@ -72,3 +72,10 @@ fn controller_call(b: Bencher, name: &str) {
         black_box(c.control(&Measurement { pos_rad: pos, vel_rad_s: vel, torque_nm: 0.0, time_s: t }).unwrap())
     });
 }
+
+/// TVLQR setup: load the 10 s iLQR trajectory and solve the Riccati equation along it.
+#[divan::bench]
+fn tvlqr_setup(b: Bencher) {
+    let profile = Profile::builtin_sim(&[]).unwrap();
+    b.bench(|| build_controller("tvlqr", &profile).unwrap());
+}
