@@ -26,6 +26,23 @@ impl ProfileArgs {
     }
 }
 
+/// The session's motor: the profile's AK80-6 over SocketCAN when `hardware`, else the
+/// simulated pendulum starting at `x0` (default: the profile's initial state).
+pub fn open_motor(
+    profile: &Profile,
+    hardware: bool,
+    x0: Option<State>,
+) -> Result<Box<dyn crate::runtime::Motor>, CliError> {
+    if hardware {
+        let m = crate::hardware::backend::open_can_motor(profile).map_err(|e| {
+            CliError::Failed(format!("{e} (motor {} on {})", profile.motor.can_id, profile.motor.interface))
+        })?;
+        return Ok(Box::new(m));
+    }
+    let sim = crate::sim::motor::SimMotor::from_profile(profile).map_err(CliError::input)?;
+    Ok(Box::new(sim.with_state(x0.unwrap_or(profile.sim.x0))))
+}
+
 /// Parse `THETA,OMEGA` (rad, rad/s).
 pub fn parse_state(s: &str) -> Result<State, String> {
     let bad = || format!("'{s}' is not THETA,OMEGA (two finite numbers in rad and rad/s, e.g. 0,0 or 3.1,0)");

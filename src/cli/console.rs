@@ -9,17 +9,13 @@
 //! terminal is restored, and a summary is printed (and written with `--summary FILE`).
 
 use super::CliError;
-use super::common::{ProfileArgs, write_json};
+use super::common::{ProfileArgs, open_motor, write_json};
 use crate::app::keys::{KeyMap, is_estop};
 use crate::app::{Action, AppEvent, AppState, Mode, PresetEntry, ProfileSummary, update};
 use crate::config::preset::Preset;
 use crate::config::{MotorBackend, Profile};
 use crate::controllers::build::{build_controller, list_presets};
-use crate::hardware::backend::open_can_motor;
-use crate::runtime::{
-    Command, EStopLatch, Motor, SessionBuilder, SessionConfig, SessionEvent, SessionHandle, SessionReport,
-};
-use crate::sim::motor::SimMotor;
+use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionEvent, SessionHandle, SessionReport};
 use clap::Args;
 use crossterm::event::{Event, EventStream, KeyEventKind};
 use futures::StreamExt;
@@ -77,7 +73,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let (presets, skipped) = preset_entries();
     let initial = a.controller.clone().unwrap_or_else(|| "energy-shaping-lqr".into());
     let (controller, _) = build_controller(&initial, &profile).map_err(CliError::input)?;
-    let motor = open_motor(&profile, mode)?;
+    let motor = open_motor(&profile, mode == Mode::Hardware, None)?;
     let mut builder = SessionBuilder::new(SessionConfig::from_profile(&profile));
     let events = builder.events(1024);
     let latch = EStopLatch::new();
@@ -101,15 +97,6 @@ fn mode_of(profile: &Profile, hardware: bool) -> Result<Mode, CliError> {
         ))),
         (false, _) => Ok(Mode::Sim),
     }
-}
-
-fn open_motor(profile: &Profile, mode: Mode) -> Result<Box<dyn Motor>, CliError> {
-    Ok(match mode {
-        Mode::Hardware => Box::new(open_can_motor(profile).map_err(|e| {
-            CliError::Failed(format!("{e} (motor {} on {})", profile.motor.can_id, profile.motor.interface))
-        })?),
-        Mode::Sim => Box::new(SimMotor::from_profile(profile).map_err(CliError::input)?),
-    })
 }
 
 /// The selectable presets; presets that fail to load are listed in the log instead.

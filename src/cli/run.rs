@@ -9,14 +9,11 @@
 //! `des_pos,des_vel,des_tau,state`, one row per tick.
 
 use super::CliError;
-use super::common::{ProfileArgs, parse_seconds, parse_state, write_json};
+use super::common::{ProfileArgs, open_motor, parse_seconds, parse_state, write_json};
 use crate::config::{MotorBackend, Profile};
 use crate::controllers::build_controller;
-use crate::hardware::backend::open_can_motor;
 use crate::plant::State;
-use crate::runtime::motor::Motor;
 use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionHandle, SessionReport, Telemetry};
-use crate::sim::motor::SimMotor;
 use crate::traj::fmt_e18;
 use clap::Args;
 use serde_json::json;
@@ -70,13 +67,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
             "--fast and --x0 need the simulated motor (the profile's backend is \"can\"; add --sim)".into(),
         ));
     }
-    let motor: Box<dyn Motor> = if on_hardware {
-        Box::new(open_can_motor(&profile).map_err(|e| {
-            CliError::Failed(format!("{e} (motor {} on {})", profile.motor.can_id, profile.motor.interface))
-        })?)
-    } else {
-        Box::new(SimMotor::from_profile(&profile).map_err(CliError::input)?.with_state(x0))
-    };
+    let motor = open_motor(&profile, on_hardware, Some(x0))?;
     let signal = Arc::new(AtomicUsize::new(0));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
         signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
