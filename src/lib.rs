@@ -10,6 +10,7 @@ pub mod cli;
 pub mod config;
 pub mod controllers;
 pub mod hardware;
+pub mod planners;
 pub mod plant;
 pub mod runtime;
 pub mod sim;
