@@ -1,1 +1,2 @@
+//! Planner benchmarks (placeholder).
 fn main() {}

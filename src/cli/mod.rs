@@ -3,6 +3,7 @@
 pub mod common;
 pub mod controllers;
 pub mod demo;
+pub mod plan;
 pub mod sim;
 
 use clap::{Parser, Subcommand};
@@ -24,6 +25,8 @@ pub enum Command {
     Sim(sim::SimArgs),
     /// List the controller presets with kind and description.
     Controllers(controllers::ControllersArgs),
+    /// Plan a trajectory with a planner preset (planners/*.toml) and write it as CSV.
+    Plan(plan::PlanArgs),
     /// The headless demo run when no subcommand is given.
     Demo(demo::DemoArgs),
 }
@@ -34,6 +37,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Sim(a)) => sim::run(&a),
         Some(Command::Controllers(a)) => controllers::run(&a),
+        Some(Command::Plan(a)) => plan::run(&a),
         Some(Command::Demo(a)) => demo::run(&a),
         None => demo::run(&demo::DemoArgs::default()),
     };

@@ -253,7 +253,8 @@ impl<const NX: usize> Formulation<NX> for RefPendulum<NX> {
 mod tests {
     use super::*;
 
-    const W: CostWeights = CostWeights { s_cu: 0.3, s_cp: 2.0, s_cv: 0.7, s_cen: 1.5, f_cp: 9.0, f_cv: 3.0, f_cen: 4.0 };
+    const W: CostWeights =
+        CostWeights { s_cu: 0.3, s_cp: 2.0, s_cv: 0.7, s_cen: 1.5, f_cp: 9.0, f_cv: 3.0, f_cen: 4.0 };
 
     fn fd_check<const NX: usize>(f: &RefPendulum<NX>, x: SVector<f64, NX>, u: f64) {
         let h = 1e-6;

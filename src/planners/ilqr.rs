@@ -277,14 +277,20 @@ impl<const NX: usize, F: Formulation<NX>> Ilqr<NX, F> {
     }
 
     /// Iterate up to `max_iter` times; returns (trace, converged, status).
-    pub fn solve(&mut self, progress: &mut dyn FnMut(&IterRecord)) -> Result<(Vec<IterRecord>, bool, String), PlanError> {
+    pub fn solve(
+        &mut self,
+        progress: &mut dyn FnMut(&IterRecord),
+    ) -> Result<(Vec<IterRecord>, bool, String), PlanError> {
         let mut trace = Vec::with_capacity(self.settings.max_iter);
         for it in 1..=self.settings.max_iter {
             let step = self.iterate(it)?;
             progress(&step.record);
             trace.push(step.record);
             if step.expected <= self.settings.break_cost_redu {
-                let status = format!("converged: expected reduction {:.3e} ≤ {:.3e}", step.expected, self.settings.break_cost_redu);
+                let status = format!(
+                    "converged: expected reduction {:.3e} ≤ {:.3e}",
+                    step.expected, self.settings.break_cost_redu
+                );
                 return Ok((trace, true, status));
             }
         }
@@ -367,14 +373,20 @@ mod tests {
         }
     }
 
-    const REF_N300: CostWeights = CostWeights { s_cu: 0.1, s_cp: 0.0, s_cv: 0.0, s_cen: 0.0, f_cp: 1000.0, f_cv: 1.0, f_cen: 0.0 };
+    const REF_N300: CostWeights =
+        CostWeights { s_cu: 0.1, s_cp: 0.0, s_cv: 0.0, s_cen: 0.0, f_cp: 1000.0, f_cv: 1.0, f_cen: 0.0 };
 
     #[test]
     fn n300_swings_up_within_the_limit() {
         let mut p = planner(2, 300, CostWeights { f_cv: 100.0, ..REF_N300 });
         let plan = p.plan(&mut |_| {}).unwrap();
         let (th, om) = plan.trajectory.final_state();
-        eprintln!("cost {} iters {} final {th} {om} max tau {}", plan.cost, plan.iterations, plan.trajectory.max_abs_torque_nm());
+        eprintln!(
+            "cost {} iters {} final {th} {om} max tau {}",
+            plan.cost,
+            plan.iterations,
+            plan.trajectory.max_abs_torque_nm()
+        );
         assert!((th - std::f64::consts::PI).abs() < 0.05 && om.abs() < 0.1, "{th} {om}");
         assert!(plan.trajectory.max_abs_torque_nm() <= 2.5);
         assert!(plan.trace.windows(2).all(|w| w[1].cost <= w[0].cost), "monotone cost");

@@ -171,7 +171,11 @@ pub(crate) fn check_range(field: &'static str, v: f64, lo: f64, hi: f64) -> Resu
     if v.is_finite() && v >= lo && v <= hi {
         Ok(())
     } else {
-        Err(PlanError::BadSetting { field, value: v.to_string(), reason: format!("is out of range (accepted: {lo} ≤ x ≤ {hi})") })
+        Err(PlanError::BadSetting {
+            field,
+            value: v.to_string(),
+            reason: format!("is out of range (accepted: {lo} ≤ x ≤ {hi})"),
+        })
     }
 }
 
