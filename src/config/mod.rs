@@ -6,6 +6,7 @@
 
 pub mod check;
 pub mod error;
+pub mod mpc;
 pub mod overrides;
 pub mod preset;
 pub mod profile;

@@ -48,6 +48,7 @@ struct RawPreset {
     switch: Option<RawCondition>,
     switch_back: Option<RawCondition>,
     compute_both: Option<Field<bool>>,
+    ilqr: Option<super::mpc::RawMpc>,
 }
 
 /// The controller kinds (the names scripts rely on).
@@ -71,9 +72,11 @@ pub enum Kind {
     OpenLoopLqr,
     /// `combined`
     Combined,
+    /// `ilqr_mpc`
+    IlqrMpc,
 }
 
-const KINDS: [(&str, Kind, &[&str]); 9] = [
+const KINDS: [(&str, Kind, &[&str]); 10] = [
     ("open_loop", Kind::OpenLoop, &["trajectory", "playback"]),
     ("pid", Kind::Pid, &["trajectory", "playback", "kp", "ki", "kd", "feed_forward"]),
     ("tvlqr", Kind::Tvlqr, &["trajectory", "q_diag", "r", "qf_diag"]),
@@ -83,6 +86,7 @@ const KINDS: [(&str, Kind, &[&str]); 9] = [
     ("energy_shaping_lqr", Kind::EnergyShapingLqr, &["k", "q_diag", "r", "rho"]),
     ("open_loop_lqr", Kind::OpenLoopLqr, &["trajectory", "playback", "q_diag", "r", "rho"]),
     ("combined", Kind::Combined, &["first", "second", "switch", "switch_back", "compute_both"]),
+    ("ilqr_mpc", Kind::IlqrMpc, &["ilqr"]),
 ];
 
 impl Kind {
@@ -159,6 +163,11 @@ pub enum PresetSpec {
         /// Run the inactive one too.
         compute_both: bool,
     },
+    /// iLQR model-predictive control.
+    IlqrMpc {
+        /// Settings.
+        settings: crate::controllers::ilqr_mpc::IlqrMpcSettings,
+    },
 }
 
 /// A validated controller preset.
@@ -202,7 +211,7 @@ impl Preset {
             &loc,
             "kind",
             &raw.kind,
-            "one of open_loop, pid, tvlqr, gravity_compensation, energy_shaping, lqr, energy_shaping_lqr, open_loop_lqr, combined",
+            "one of open_loop, pid, tvlqr, gravity_compensation, energy_shaping, lqr, energy_shaping_lqr, open_loop_lqr, combined, ilqr_mpc",
         )?;
         let Some(&(_, kind, allowed)) = KINDS.iter().find(|k| k.0 == kind_f.get_ref()) else {
             let names = KINDS.iter().map(|k| k.0).collect::<Vec<_>>().join(", ");
@@ -236,6 +245,9 @@ fn set_keys(raw: &RawPreset) -> Vec<(&'static str, std::ops::Range<usize>)> {
         if let Some(c) = c {
             v.push((name, c.when.as_ref().map_or(0..0, |w| w.span())));
         }
+    }
+    if raw.ilqr.is_some() {
+        v.push(("ilqr", 0..0));
     }
     v
 }
@@ -287,6 +299,9 @@ fn build_spec(loc: &Loc<'_>, raw: &RawPreset, kind: Kind, base: &Path) -> Result
             lqr: lqr_weights(loc, raw, [10.0, 1.0], 1.0)?,
         },
         Kind::Combined => combined_spec(loc, raw)?,
+        Kind::IlqrMpc => PresetSpec::IlqrMpc {
+            settings: super::mpc::mpc_settings(loc, raw.ilqr.as_ref().unwrap_or(&super::mpc::RawMpc::default()))?,
+        },
     })
 }
 

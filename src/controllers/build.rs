@@ -67,6 +67,14 @@ pub enum BuildError {
         /// Profile limit.
         limit: f64,
     },
+    /// The MPC's solver could not be set up.
+    #[error("preset '{preset}': {reason}")]
+    Planner {
+        /// Preset name.
+        preset: String,
+        /// Why.
+        reason: String,
+    },
     /// Combined presets nested too deeply (or a cycle).
     #[error("preset '{0}': combined presets nest deeper than 4 levels (a cycle?)")]
     TooDeep(String),
@@ -188,6 +196,10 @@ pub fn build_from_preset(
             OpenLoop::new(load_traj(preset, trajectory)?, *playback),
             Lqr::new(p, *lqr).map_err(riccati)?,
         )),
+        PresetSpec::IlqrMpc { settings } => Box::new(
+            super::ilqr_mpc::IlqrMpc::new(&p, *settings)
+                .map_err(|e| BuildError::Planner { preset: preset.name.clone(), reason: e.to_string() })?,
+        ),
         PresetSpec::Combined { first, second, to_b, to_a, compute_both } => {
             let dir = preset.path.parent();
             let sub = |name: &str| -> Result<Box<dyn Controller>, BuildError> {

@@ -21,6 +21,7 @@ pub mod energy_shaping;
 pub mod energy_shaping_lqr;
 pub mod follower;
 pub mod gravity_compensation;
+pub mod ilqr_mpc;
 pub mod lqr;
 pub mod open_loop;
 pub mod open_loop_lqr;
