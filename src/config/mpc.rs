@@ -48,7 +48,12 @@ pub fn mpc_settings(loc: &dyn Locator, raw: &RawMpc) -> Result<IlqrMpcSettings, 
         Some(f) if f.get_ref() == "reference" => Derivatives::Reference,
         Some(f) if f.get_ref() == "consistent" => Derivatives::Consistent,
         Some(f) => {
-            return Err(invalid(loc, "ilqr.derivatives", f, "is not accepted (accepted: reference, consistent)".into()));
+            return Err(invalid(
+                loc,
+                "ilqr.derivatives",
+                f,
+                "is not accepted (accepted: reference, consistent)".into(),
+            ));
         }
     };
     let scheme = match &raw.integrator {

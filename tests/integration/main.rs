@@ -6,6 +6,7 @@ mod cli;
 mod closed_loop;
 mod fixtures;
 mod golden;
+mod planners;
 mod profiles;
 
 /// Path inside the repository.
