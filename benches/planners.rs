@@ -1,2 +1,59 @@
-//! Planner benchmarks (placeholder).
-fn main() {}
+//! Planner benchmarks (divan): the reference's trajectory-optimisation cases and one
+//! warm-started MPC step. Figures go to docs/planners.md.
+//!
+//! Run: `cargo bench --bench planners`.
+
+#![allow(missing_docs, clippy::unwrap_used)]
+
+use divan::{Bencher, black_box};
+use pendulum::config::{Override, Profile};
+use pendulum::controllers::ilqr_mpc::{IlqrMpc, IlqrMpcSettings};
+use pendulum::controllers::{Controller, Measurement};
+use pendulum::planners::preset::PlanPreset;
+use pendulum::plant::State;
+
+fn main() {
+    divan::main();
+}
+
+fn run(preset: &str, sets: &[String]) -> f64 {
+    let profile = Profile::builtin_sim(&[]).unwrap();
+    let overrides: Vec<Override> = sets.iter().map(|s| s.parse().unwrap()).collect();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("planners/{preset}.toml"));
+    let preset = PlanPreset::load(&path, &overrides).unwrap();
+    let mut planner = preset.planner(&profile.pendulum).unwrap();
+    planner.plan(&mut |_| {}).map(|p| p.cost).unwrap_or(f64::NAN)
+}
+
+/// Drake DirectCollocation (SNOPT): N = 20 0.28 s, N = 50 2.6 s, N = 100 failed.
+#[divan::bench(args = [20, 50, 100], sample_count = 5)]
+fn dircol(b: Bencher, n: usize) {
+    b.bench(|| run("dircol-swingup", &[format!("plan.n={n}")]));
+}
+
+/// Crocoddyl Box-FDDP, 300 × 0.01 s: 0.24 s.
+#[divan::bench(sample_count = 10)]
+fn box_fddp_300(b: Bencher) {
+    b.bench(|| run("boxfddp-swingup", &[]));
+}
+
+/// Python iLQR, N = 300 / 1000, 100 iterations: 4.3–6.6 s / 14–21 s.
+#[divan::bench(args = ["ilqr-swingup", "ilqr-n1000"], sample_count = 10)]
+fn ilqr(b: Bencher, preset: &str) {
+    b.bench(|| run(preset, &[]));
+}
+
+/// One warm-started MPC step, horizon 50, one iteration (Crocoddyl FDDP MPC: 0.78 ms median).
+#[divan::bench]
+fn ilqr_mpc_step(b: Bencher) {
+    let p = Profile::builtin_sim(&[]).unwrap().pendulum;
+    let mut c = IlqrMpc::new(&p, IlqrMpcSettings::reference_benchmark()).unwrap();
+    c.set_goal(&State::UPRIGHT);
+    c.reset(&State::DOWN);
+    let mut t: f64 = 0.0;
+    b.bench_local(|| {
+        t += 0.02;
+        let x = State::new((t * 1.7).sin() * 2.0, (t * 0.9).cos());
+        c.control(&black_box(Measurement::of_state(&x, t))).unwrap()
+    });
+}

@@ -59,7 +59,7 @@ impl Default for DircolSettings {
             vel_cost: 1.0,
             pos_cost_final: 1.0,
             vel_cost_final: 1.0,
-            max_iter: 200,
+            max_iter: 300,
             tolerance: 1e-6,
             output_dt_s: 0.01,
         }

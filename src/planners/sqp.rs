@@ -7,7 +7,7 @@
 //! H̃:     ∇²L + ρ·(JᵀJ + Σ_active bounds eᵢeᵢᵀ) + δI — the exact Lagrangian Hessian made positive
 //!         definite by an augmented-Lagrangian term that is constant on the QP's feasible set (so
 //!         the step is the exact SQP step), ρ raised until a Cholesky factorisation succeeds;
-//!         where no ρ ≤ 1e4 does, each Hessian element is made PSD by clipping its eigenvalues
+//!         (then a shift δ ≤ 1e-2); where none does, each element is made PSD by clipping its eigenvalues
 //! search: backtracking with a filter on (‖c‖₁, f) (Wächter & Biegler 2005; Armijo on f once nearly
 //!         feasible), and a second-order correction when the full step is rejected (Maratos effect)
 //! stop:   ‖c‖∞ ≤ tol and |∇fᵀd| ≤ tol·(1 + |f|)  (the predicted decrease of the QP step)
@@ -122,17 +122,29 @@ fn regularized(
         jtj[(i, i)] += 1.0;
     }
     *rho = (*rho * 0.1).max(1e-6);
+    if force_convex {
+        return to_csc(&convexified(&elements, n), nv);
+    }
+    let mut delta = DELTA;
     let p = loop {
         let mut p = &h + &jtj * *rho;
-        (0..n).for_each(|i| p[(i, i)] += DELTA);
+        (0..n).for_each(|i| p[(i, i)] += delta);
         if p.clone().cholesky().is_some() {
             break p;
         }
-        if *rho >= RHO_MAX || force_convex {
+        if *rho < RHO_MAX {
+            *rho = (*rho * 10.0).min(RHO_MAX);
+        } else if delta < DELTA_MAX {
+            delta *= 10.0;
+        } else {
             break convexified(&elements, n);
         }
-        *rho = (*rho * 10.0).min(RHO_MAX);
     };
+    to_csc(&p, nv)
+}
+
+fn to_csc(p: &DMatrix<f64>, nv: usize) -> CscMatrix<f64> {
+    let n = p.nrows();
     let (mut rows, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
     for j in 0..n {
         for i in 0..=j {
@@ -167,7 +179,9 @@ fn convexified(elements: &[Element], n: usize) -> DMatrix<f64> {
 const NEWTON_PHASE: f64 = 1e-2;
 
 /// Cap of the augmented-Lagrangian weight before a diagonal shift is used instead.
-const RHO_MAX: f64 = 1e8;
+const RHO_MAX: f64 = 1e6;
+/// Cap of the diagonal (Levenberg) shift before the element-wise convexification is used.
+const DELTA_MAX: f64 = 1e-2;
 
 /// Weight of the elastic slacks: the QP is always feasible (SNOPT's elastic mode).
 const ELASTIC: f64 = 1e3;
