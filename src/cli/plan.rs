@@ -28,7 +28,7 @@ pub struct PlanArgs {
     /// Profile and overrides (`--set plan.KEY=VALUE` overrides the preset instead).
     #[command(flatten)]
     pub profile: ProfileArgs,
-    /// Output CSV (default: data/trajectories/<preset>.csv).
+    /// Output CSV (default: `data/trajectories/<preset>.csv`).
     #[arg(short = 'o', long = "out", value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
     /// Write a JSON summary.

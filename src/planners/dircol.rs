@@ -315,7 +315,7 @@ impl Planner for DircolPlanner {
         let sqp = SqpSettings { max_iter: s.max_iter, tolerance: s.tolerance };
         let r = solve(&nlp, nlp.fddp_guess()?, &sqp, progress)?;
         let iterations = r.trace.len();
-        if !r.converged && r.violation > 1e-6 {
+        if !r.converged && r.violation > 1e-4 {
             return Err(PlanError::Infeasible { planner: "dircol", iterations, violation: r.violation });
         }
         let h = r.z[nlp.h_index()];

@@ -152,3 +152,45 @@ fn bad_planner_presets_name_file_line_and_field() {
     let e = PlanPreset::from_source(&src, "p.toml".as_ref(), &["plan.n=1".parse().unwrap()]).unwrap_err().to_string();
     assert!(e.starts_with("--set plan.n=1: 'n' = 1 is out of range"), "{e}");
 }
+
+#[test]
+#[ignore = "about 30 s in a debug build; run with --ignored (the benchmark solves it too)"]
+fn dircol_solves_n100_where_snopt_fails() {
+    let (profile, plan, _) = check("dircol-n100", &[]);
+    assert!(plan.converged, "{}", plan.info.status);
+    tvlqr_follows(&profile, &plan, "dircol-n100");
+}
+
+#[test]
+fn plan_cli_writes_csv_and_json_and_rejects_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, json) = (dir.path().join("p.csv"), dir.path().join("p.json"));
+    let run = |args: &[&str]| std::process::Command::new(env!("CARGO_BIN_EXE_pendulum")).args(args).output().unwrap();
+    let o = run(&["plan", "boxfddp-swingup", "-q", "-o", csv.to_str().unwrap(), "--json", json.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let traj = pendulum::traj::read_csv(&csv).unwrap();
+    assert_eq!(traj.len(), 301);
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for key in [
+        "within_limits",
+        "max_abs_torque_nm",
+        "max_abs_vel_rad_s",
+        "final_state",
+        "cost",
+        "iterations",
+        "solve_time_s",
+        "converged",
+    ] {
+        assert!(v.get(key).is_some(), "{key} missing: {v}");
+    }
+    assert_eq!(v["kind"], "fddp");
+    assert_eq!(v["within_limits"], true);
+    let o = run(&["plan", "boxfddp-swingup", "--set", "plan.n=0", "-o", csv.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--set plan.n=0: 'n' = 0 is out of range"));
+    let o = run(&["plan", "no-such-preset"]);
+    assert_eq!(o.status.code(), Some(2));
+    // a torque limit the profile cannot give is bad input too
+    let o = run(&["plan", "boxfddp-swingup", "--set", "plan.torque_limit_nm=3.0", "-o", csv.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+}
