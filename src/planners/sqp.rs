@@ -231,20 +231,11 @@ fn qp_step(
     out
 }
 
-fn solve_qp(
-    nlp: &dyn Nlp,
-    z: &[f64],
-    c: &[f64],
-    g: &[f64],
-    jac: &[Vec<(usize, f64)>],
-    p: CscMatrix<f64>,
-    iteration: usize,
-) -> Result<QpStep, PlanError> {
+/// The QP's constraint matrix and right-hand side: (A, b, number of equality rows).
+fn qp_rows(nlp: &dyn Nlp, z: &[f64], c: &[f64], jac: &[Vec<(usize, f64)>]) -> (CscMatrix<f64>, Vec<f64>, usize) {
     let (n, m) = (nlp.n(), nlp.m());
     let nv = n + 2 * m;
     let (lo, hi) = nlp.bounds();
-    let mut q = g.to_vec();
-    q.extend(std::iter::repeat_n(ELASTIC, 2 * m));
     let mut rows = Rows::default();
     for (r, e) in jac.iter().enumerate() {
         let mut e = e.clone();
@@ -274,7 +265,23 @@ fn solve_qp(
         acc.2.push(x);
         acc
     });
-    let a = CscMatrix::new_from_triplets(n_rows, nv, r, cidx, v);
+    (CscMatrix::new_from_triplets(n_rows, nv, r, cidx, v), rows.b, n_eq)
+}
+
+fn solve_qp(
+    nlp: &dyn Nlp,
+    z: &[f64],
+    c: &[f64],
+    g: &[f64],
+    jac: &[Vec<(usize, f64)>],
+    p: CscMatrix<f64>,
+    iteration: usize,
+) -> Result<QpStep, PlanError> {
+    let (n, m) = (nlp.n(), nlp.m());
+    let mut q = g.to_vec();
+    q.extend(std::iter::repeat_n(ELASTIC, 2 * m));
+    let (a, b, n_eq) = qp_rows(nlp, z, c, jac);
+    let n_rows = b.len();
     let cones = [SupportedConeT::ZeroConeT(n_eq), SupportedConeT::NonnegativeConeT(n_rows - n_eq)];
     let qp_err = |status: String| PlanError::Qp { iteration, status };
     let settings = DefaultSettingsBuilder::default()
@@ -285,7 +292,7 @@ fn solve_qp(
         .tol_feas(1e-10)
         .build()
         .map_err(|e| qp_err(e.to_string()))?;
-    let mut solver = DefaultSolver::new(&p, &q, &a, &rows.b, &cones, settings).map_err(|e| qp_err(e.to_string()))?;
+    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| qp_err(e.to_string()))?;
     solver.solve();
     match solver.solution.status {
         // an inexact step is still a direction; the line search judges it
