@@ -7,6 +7,7 @@ pub mod controllers;
 pub mod demo;
 pub mod leaderboard;
 pub mod motor;
+pub mod plan;
 pub mod plot;
 pub mod run;
 pub mod sim;
@@ -33,6 +34,8 @@ pub enum Command {
     Sim(sim::SimArgs),
     /// List the controller presets with kind and description.
     Controllers(controllers::ControllersArgs),
+    /// Plan a trajectory with a planner preset (planners/*.toml) and write it as CSV.
+    Plan(plan::PlanArgs),
     /// Benchmark controller presets with the reference's eight criteria.
     Bench(bench::BenchArgs),
     /// The reference's simulation and robustness leaderboards (Markdown and CSV).
@@ -56,6 +59,7 @@ pub fn main() -> ExitCode {
         Some(Command::Console(a)) => console::run(&a),
         Some(Command::Sim(a)) => sim::run(&a),
         Some(Command::Controllers(a)) => controllers::run(&a),
+        Some(Command::Plan(a)) => plan::run(&a),
         Some(Command::Demo(a)) => demo::run(&a),
         Some(Command::Bench(a)) => bench::run(&a),
         Some(Command::Leaderboard(a)) => leaderboard::run(&a),

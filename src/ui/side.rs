@@ -26,8 +26,10 @@ fn controllers(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         })
         .collect();
     let title = format!(" Controllers ({} load) ", s.keys.key(Binding::Load));
-    let list =
-        List::new(items).block(Block::bordered().title(Span::styled(title, t.title()))).highlight_style(t.highlight());
+    let list = List::new(items)
+        .block(Block::bordered().title(Span::styled(title, t.title())))
+        .highlight_style(t.highlight())
+        .highlight_symbol("›");
     let mut st = ListState::default().with_selected(Some(s.selected));
     f.render_stateful_widget(list, area, &mut st);
 }

@@ -101,7 +101,13 @@ fn operator_swings_up_with_energy_shaping_lqr_then_estops() {
     let cmd = format!("{} console --controller lqr --summary {}", env!("CARGO_BIN_EXE_pendulum"), sum.display());
     let Some(t) = Tmux::start(&cmd) else { return };
     t.wait("the console", 20, |s| s.contains("DISARMED"));
-    t.keys(&["Up", "Up"]);
+    // move the selection (›) up to energy shaping + LQR, reading the screen like a person
+    for _ in 0..30 {
+        if t.screen().lines().any(|l| l.contains("›") && l.contains("energy-shaping-lqr")) {
+            break;
+        }
+        t.keys(&["Up"]);
+    }
     t.keys(&["Enter"]);
     t.wait("the controller switch", 5, |s| s.contains("controller → energy-shaping-lqr"));
     t.keys(&["a"]);

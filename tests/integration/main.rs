@@ -8,6 +8,7 @@ mod closed_loop;
 mod console;
 mod fixtures;
 mod golden;
+mod planners;
 mod profiles;
 mod runtime;
 mod vcan;
