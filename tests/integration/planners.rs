@@ -154,7 +154,6 @@ fn bad_planner_presets_name_file_line_and_field() {
 }
 
 #[test]
-#[ignore = "about 30 s in a debug build; run with --ignored (the benchmark solves it too)"]
 fn dircol_solves_n100_where_snopt_fails() {
     let (profile, plan, _) = check("dircol-n100", &[]);
     assert!(plan.converged, "{}", plan.info.status);
