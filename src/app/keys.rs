@@ -35,9 +35,11 @@ pub enum Binding {
     Help,
     /// Stop, disarm and quit.
     Quit,
+    /// Plan a swing-up in the background (offered as a TVLQR controller).
+    Plan,
 }
 
-const NAMES: [(&str, Binding, &str); 12] = [
+const NAMES: [(&str, Binding, &str); 13] = [
     ("arm", Binding::Arm, "a"),
     ("start", Binding::Start, "s"),
     ("load", Binding::Load, "enter"),
@@ -50,6 +52,7 @@ const NAMES: [(&str, Binding, &str); 12] = [
     ("kick_minus", Binding::KickMinus, "o"),
     ("help", Binding::Help, "?"),
     ("quit", Binding::Quit, "q"),
+    ("plan", Binding::Plan, "g"),
 ];
 
 impl Binding {

@@ -125,6 +125,10 @@ pub struct AppState {
     pub color: bool,
     /// Quit requested.
     pub quitting: bool,
+    /// A running planning job: (planner preset, iteration, cost).
+    pub planning: Option<(String, usize, f64)>,
+    /// The planner preset `g` runs.
+    pub planner: String,
 }
 
 /// Seconds of history in the charts.
@@ -154,6 +158,8 @@ impl AppState {
             keys: KeyMap::default(),
             color: true,
             quitting: false,
+            planning: None,
+            planner: "ilqr-swingup".into(),
         }
     }
 

@@ -18,6 +18,10 @@ pub enum AppEvent {
     Session(SessionEvent),
     /// The recording file grew to this size.
     Recording(u64),
+    /// A planning job finished iteration `n` with this cost.
+    PlanProgress(usize, f64),
+    /// A planning job ended: the controller entry it offers, or why it failed.
+    PlanDone(Result<String, String>),
 }
 
 /// What the console asks the session to do.
@@ -41,6 +45,8 @@ pub enum Action {
     Kick(f64, f64),
     /// Stop, disarm and leave.
     Quit,
+    /// Start a planning job with this planner preset.
+    Plan(String),
 }
 
 /// |θ̇| below which the pendulum counts as at rest for a reset, rad/s.
@@ -58,6 +64,29 @@ pub fn update(s: &mut AppState, ev: AppEvent) -> Vec<Action> {
         }
         AppEvent::Session(e) => {
             s.log_line(describe(&e));
+            Vec::new()
+        }
+        AppEvent::PlanProgress(n, cost) => {
+            if let Some(p) = &mut s.planning {
+                (p.1, p.2) = (n, cost);
+            }
+            Vec::new()
+        }
+        AppEvent::PlanDone(result) => {
+            let planner = s.planning.take().map_or_else(String::new, |p| p.0);
+            match result {
+                Ok(entry) => {
+                    if !s.presets.iter().any(|p| p.name == entry) {
+                        s.presets.push(super::state::PresetEntry {
+                            name: entry.clone(),
+                            kind: "tvlqr".into(),
+                            description: format!("TVLQR along the trajectory planned by '{planner}'"),
+                        });
+                    }
+                    s.log_line(format!("plan ready: '{entry}' (select it and load)"));
+                }
+                Err(why) => s.log_line(format!("plan '{planner}' failed: {why}")),
+            }
             Vec::new()
         }
         AppEvent::Recording(bytes) => {
@@ -114,6 +143,12 @@ fn on_binding(s: &mut AppState, b: Binding) -> Vec<Action> {
         Binding::Up => s.selected = s.selected.saturating_sub(1),
         Binding::Down => s.selected = (s.selected + 1).min(s.presets.len().saturating_sub(1)),
         Binding::Help => s.help = !s.help,
+        Binding::Plan if s.planning.is_some() => s.log_line("a plan is already running".into()),
+        Binding::Plan => {
+            s.planning = Some((s.planner.clone(), 0, f64::NAN));
+            s.log_line(format!("planning with '{}' …", s.planner));
+            return vec![Action::Plan(s.planner.clone())];
+        }
         Binding::Arm if s.mode == Mode::Hardware => {
             s.confirm = Some(Confirm::Arm);
         }

@@ -10,20 +10,24 @@
 
 use super::CliError;
 use super::common::{ProfileArgs, open_motor, write_json};
+use super::console_plan::{self, PlanMsg};
 use crate::app::keys::{KeyMap, is_estop};
 use crate::app::{Action, AppEvent, AppState, Mode, PresetEntry, ProfileSummary, update};
 use crate::config::preset::Preset;
 use crate::config::{MotorBackend, Profile};
 use crate::controllers::build::{build_controller, list_presets};
 use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionEvent, SessionHandle, SessionReport};
+use crate::traj::Trajectory;
 use clap::Args;
 use crossterm::event::{Event, EventStream, KeyEventKind};
 use futures::StreamExt;
 use serde_json::json;
 use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+use std::collections::HashMap;
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 use std::sync::mpsc::Receiver;
 use std::time::Duration;
 
@@ -45,6 +49,9 @@ pub struct ConsoleArgs {
     /// Write the session summary (JSON) here on every exit path.
     #[arg(long, value_name = "FILE")]
     pub summary: Option<PathBuf>,
+    /// The planner preset the `g` key runs (planners/*.toml).
+    #[arg(long, default_value = "ilqr-swingup")]
+    pub planner: String,
 }
 
 /// Why the UI loop ended.
@@ -81,6 +88,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let mut state = AppState::new(mode, ProfileSummary::of(&profile), presets, &initial);
     state.keys = keys;
     state.color = std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
+    state.planner = a.planner.clone();
     for s in skipped {
         state.log_line(s);
     }
@@ -150,12 +158,14 @@ async fn ui_loop(
     let mut frame = tokio::time::interval(Duration::from_millis(33));
     frame.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let mut quit_at: Option<tokio::time::Instant> = None;
+    let mut jobs = Jobs::default();
     loop {
         tokio::select! {
             _ = frame.tick() => {
                 while let Ok(e) = events.try_recv() {
                     update(state, AppEvent::Session(e));
                 }
+                jobs.poll(state);
                 update(state, AppEvent::Tick(handle.latest(), handle.stats()));
                 term.draw(|f| crate::ui::render(f, state)).map_err(|e| e.to_string())?;
                 if quit_at.is_some_and(|t| tokio::time::Instant::now() >= t || !state.latest.motor_enabled) {
@@ -168,7 +178,7 @@ async fn ui_loop(
                         latch.trip(); // straight to the loop, before any state or rendering
                     }
                     for action in update(state, AppEvent::Key(k)) {
-                        if perform(action, handle, state, profile) && quit_at.is_none() {
+                        if perform(action, handle, state, profile, &mut jobs) && quit_at.is_none() {
                             quit_at = Some(tokio::time::Instant::now() + Duration::from_secs(2));
                         }
                     }
@@ -191,8 +201,52 @@ fn signalled(latch: &EStopLatch, sig: i32) -> Exit {
     Exit::Signal(sig)
 }
 
+/// Background planning jobs and the trajectories they produced.
+#[derive(Default)]
+struct Jobs {
+    running: Option<Receiver<PlanMsg>>,
+    planned: HashMap<String, Arc<Trajectory>>,
+}
+
+impl Jobs {
+    /// Forward what the running job reported.
+    fn poll(&mut self, state: &mut AppState) {
+        let Some(rx) = &self.running else { return };
+        while let Ok(msg) = rx.try_recv() {
+            match msg {
+                PlanMsg::Progress(n, cost) => {
+                    update(state, AppEvent::PlanProgress(n, cost));
+                }
+                PlanMsg::Done(result) => {
+                    let planner = state.planning.as_ref().map_or_else(String::new, |p| p.0.clone());
+                    let entry = format!("plan:{planner}");
+                    let done = result.map(|traj| {
+                        self.planned.insert(entry.clone(), traj);
+                        entry
+                    });
+                    update(state, AppEvent::PlanDone(done));
+                    self.running = None;
+                    return;
+                }
+            }
+        }
+    }
+}
+
+/// A controller by preset name, or a planned trajectory (`plan:…`) followed by TVLQR.
+fn controller_for(
+    name: &str,
+    profile: &Profile,
+    jobs: &Jobs,
+) -> Result<Box<dyn crate::controllers::Controller>, String> {
+    match jobs.planned.get(name) {
+        Some(traj) => console_plan::follower(profile, Arc::clone(traj)),
+        None => build_controller(name, profile).map(|(c, _)| c).map_err(|e| e.to_string()),
+    }
+}
+
 /// Send one action to the session; returns true for Quit.
-fn perform(action: Action, handle: &SessionHandle, state: &mut AppState, profile: &Profile) -> bool {
+fn perform(action: Action, handle: &SessionHandle, state: &mut AppState, profile: &Profile, jobs: &mut Jobs) -> bool {
     let cmd = match action {
         Action::Arm => Command::Arm,
         Action::Start => Command::Start,
@@ -202,8 +256,12 @@ fn perform(action: Action, handle: &SessionHandle, state: &mut AppState, profile
         Action::EStop => Command::EStop,
         Action::Kick(t, d) => Command::Perturb(t, d),
         Action::Quit => return true,
-        Action::Load(name) => match build_controller(&name, profile) {
-            Ok((c, _)) => Command::SwitchController(c, name),
+        Action::Plan(preset) => {
+            jobs.running = Some(console_plan::start(&tokio::runtime::Handle::current(), &preset, profile));
+            return false;
+        }
+        Action::Load(name) => match controller_for(&name, profile, jobs) {
+            Ok(c) => Command::SwitchController(c, name),
             Err(e) => {
                 state.log_line(format!("cannot load '{name}': {e}"));
                 return false;

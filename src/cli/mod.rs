@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod common;
 pub mod console;
+pub mod console_plan;
 pub mod controllers;
 pub mod demo;
 pub mod leaderboard;

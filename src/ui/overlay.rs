@@ -32,6 +32,7 @@ pub fn help(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         (&*k(Binding::Disarm), "disarm: disable the motor".into()),
         (&*k(Binding::Reset), "reset a latched fault / e-stop (only at rest)".into()),
         (&*k(Binding::KickPlus), format!("/ {}: kick the simulated pendulum ±", k(Binding::KickMinus))),
+        (&*k(Binding::Plan), format!("plan a swing-up with '{}' in the background (offered as plan:…)", s.planner)),
         (&*k(Binding::Quit), "stop, disarm and quit".into()),
         (&*k(Binding::Help), "show / hide this help".into()),
     ];

@@ -25,7 +25,10 @@ fn controllers(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
             ListItem::new(Line::from(vec![Span::raw(mark), Span::raw(p.name.clone())]))
         })
         .collect();
-    let title = format!(" Controllers ({} load) ", s.keys.key(Binding::Load));
+    let title = match &s.planning {
+        Some((_, n, _)) => format!(" planning… it {n} "),
+        None => format!(" Controllers ({} load) ", s.keys.key(Binding::Load)),
+    };
     let list = List::new(items)
         .block(Block::bordered().title(Span::styled(title, t.title())))
         .highlight_style(t.highlight())

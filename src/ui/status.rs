@@ -57,7 +57,7 @@ pub fn hints(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         k(Binding::Reset),
     );
     if area.width >= 90 {
-        text += &format!("{}/{} kick ", k(Binding::KickPlus), k(Binding::KickMinus));
+        text += &format!("{}/{} kick {} plan ", k(Binding::KickPlus), k(Binding::KickMinus), k(Binding::Plan));
     }
     text += &format!("{} quit {} help", k(Binding::Quit), k(Binding::Help));
     let line = Line::from(vec![Span::styled(" Space/Esc E-STOP ", t.alarm()), Span::styled(text, t.dim())]);

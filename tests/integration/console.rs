@@ -154,3 +154,28 @@ fn without_a_terminal_it_points_to_run_and_script() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("not a TTY") && err.contains("pendulum run") && err.contains("pendulum script"), "{err}");
 }
+
+#[test]
+fn planning_runs_in_the_background_and_its_trajectory_can_be_followed() {
+    let dir = tempfile::tempdir().unwrap();
+    let sum = dir.path().join("summary.json");
+    let cmd = format!("{} console --summary {}", env!("CARGO_BIN_EXE_pendulum"), sum.display());
+    let Some(t) = Tmux::start(&cmd) else { return };
+    t.wait("the console", 20, |s| s.contains("DISARMED"));
+    t.keys(&["g"]);
+    t.wait("the plan", 60, |s| s.contains("plan ready: 'plan:ilqr-swingup'"));
+    for _ in 0..40 {
+        if t.screen().lines().any(|l| l.contains("›") && l.contains("plan:ilqr-swingup")) {
+            break;
+        }
+        t.keys(&["Down"]);
+    }
+    t.keys(&["Enter", "a", "s"]);
+    t.wait("RUNNING the planned trajectory", 5, |s| s.contains(" RUNNING ") && s.contains("(tvlqr)"));
+    t.wait("the angle at the top", 30, upright);
+    t.keys(&["q"]);
+    t.wait("exit", 10, |s| s.contains("__EXIT:0"));
+    let s = summary(&sum, 5, Path::new("/dev/null"));
+    assert_eq!(s["motor_disabled"], true);
+    assert!(s["fault"].is_null(), "{s}");
+}
