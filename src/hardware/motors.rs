@@ -81,7 +81,7 @@ pub enum SpecError {
     #[error("motor spec: 'name' must not be empty")]
     EmptyName,
     /// A range or rating is not a positive finite number.
-    #[error("motor spec '{name}': '{field}' = {value} must be a positive finite number")]
+    #[error("motor spec '{name}': '{field}' = {value} is out of range (accepted: 0 < x ≤ 10000)")]
     NotPositive {
         /// The spec's name.
         name: String,
@@ -118,6 +118,7 @@ impl MotorSpec {
 
     /// Check ranges (positive, finite), axis direction (±1) and reply length (6 or 8).
     pub fn validate(&self) -> Result<(), SpecError> {
+        const MAX_RANGE: f64 = 10_000.0;
         if self.name.trim().is_empty() {
             return Err(SpecError::EmptyName);
         }
@@ -130,7 +131,8 @@ impl MotorSpec {
         ];
         let rated = self.rated_torque_nm.map(|t| ("rated_torque_nm", t));
         for (field, value) in ranges.into_iter().chain(rated) {
-            if !(value.is_finite() && value > 0.0) {
+            // The upper bound keeps the codec's fixed-point scaling finite.
+            if !(value.is_finite() && value > 0.0 && value <= MAX_RANGE) {
                 let name = self.name.clone();
                 return Err(SpecError::NotPositive { name, field, value });
             }
@@ -289,6 +291,9 @@ mod tests {
         let bad_range = with("p_max_rad = 12.5", "p_max_rad = -12.5");
         let e = MotorSpec::from_toml(&bad_range).expect_err("negative range");
         assert!(e.to_string().contains("'p_max_rad' = -12.5"), "{e}");
+        let huge = with("p_max_rad = 12.5", "p_max_rad = 1e308");
+        let e = MotorSpec::from_toml(&huge).expect_err("a range the codec cannot scale");
+        assert!(e.to_string().contains("accepted: 0 < x ≤ 10000"), "{e}");
         let nan = with("kd_max = 5.0", "kd_max = nan");
         assert!(matches!(MotorSpec::from_toml(&nan), Err(SpecError::NotPositive { .. })));
         let unknown = format!("{}\nbogus = 1\n", SHIPPED[0].1);
