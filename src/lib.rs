@@ -11,6 +11,7 @@ pub mod config;
 pub mod controllers;
 pub mod hardware;
 pub mod plant;
+pub mod record;
 pub mod runtime;
 pub mod sim;
 pub mod traj;

@@ -5,8 +5,10 @@
 //! quit), so a fast run and a paced run of the same inputs give the same samples. SIGINT,
 //! SIGTERM and SIGHUP trip the e-stop latch (cause `signal`); once the stop sequence has
 //! disabled the motor (or on a second signal) the session quits. Exit code 0 on a clean run,
-//! 1 on a fault, 2 on bad input. The CSV has `time,pos,vel,torque` (measured) then
-//! `des_pos,des_vel,des_tau,state`, one row per tick.
+//! 1 on a fault, 2 on bad input. Samples stream to the recorder thread ([`crate::record`]):
+//! `--record FILE.rrd` and/or `--rerun-connect ADDR` (Rerun) and `--csv FILE` (the reference's
+//! `time,position,velocity,torque` columns, then ours), flushed every 50 ms, so a killed run
+//! leaves readable files. A fast run uses a credit clock, so the recorder never drops.
 
 use super::CliError;
 use super::common::{ProfileArgs, parse_seconds, parse_state, write_json};
@@ -14,14 +16,14 @@ use crate::config::{MotorBackend, Profile};
 use crate::controllers::build_controller;
 use crate::hardware::backend::open_can_motor;
 use crate::plant::State;
+use crate::record::{self, Recorder, RecorderConfig, RecorderSummary, RecordingMeta, credit_clock};
 use crate::runtime::motor::Motor;
-use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionHandle, SessionReport, Telemetry};
+use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionHandle, SessionReport};
 use crate::sim::motor::SimMotor;
-use crate::traj::fmt_e18;
 use clap::Args;
 use serde_json::json;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -51,9 +53,15 @@ pub struct RunArgs {
     /// Write a JSON summary.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Write every sample as CSV.
+    /// Write every sample as CSV (reference `data_measured.csv` columns first).
     #[arg(long, value_name = "FILE.csv")]
     pub csv: Option<PathBuf>,
+    /// Write a Rerun recording.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub record: Option<PathBuf>,
+    /// Stream the recording live to a Rerun viewer (HOST:PORT or rerun+http://HOST:PORT/proxy).
+    #[arg(long, value_name = "ADDR")]
+    pub rerun_connect: Option<String>,
 }
 
 /// Recorder queue length (a full queue drops samples and counts them).
@@ -89,14 +97,19 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
         .at(n + 1, Command::Stop)
         .at(n + 2, Command::Disarm)
         .at(n + 4, Command::Quit);
+    let mut credits = None;
     if a.fast {
-        builder = builder.fast();
+        let (clock, c) = credit_clock(RECORDER_CAPACITY / 2);
+        builder = builder.clock(Box::new(clock));
+        credits = Some(c);
     }
     let rx = builder.recorder(RECORDER_CAPACITY);
-    let recorder = std::thread::Builder::new()
-        .name("pendulum-recorder".into())
-        .spawn(move || rx.iter().collect::<Vec<_>>())
-        .map_err(CliError::failed)?;
+    let sinks = RecorderConfig { rrd: a.record.clone(), connect: a.rerun_connect.clone(), csv: a.csv.clone() };
+    let meta = RecordingMeta::new(&profile, &a.controller)
+        .with("backend", if on_hardware { "can" } else { "sim" })
+        .with("command", std::env::args().collect::<Vec<_>>().join(" "));
+    let rec = Recorder::open(&sinks, &meta).map_err(CliError::failed)?;
+    let recorder = record::spawn(rx, rec, credits).map_err(CliError::failed)?;
     let handle = builder.spawn(motor, controller).map_err(CliError::failed)?;
     println!(
         "running '{}' on profile '{}' for {} s at {} Hz{} (pid {})",
@@ -110,15 +123,16 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     let _ = std::io::stdout().flush();
     supervise(&handle, &signal);
     let report = handle.join().map_err(CliError::failed)?;
-    let samples = recorder.join().map_err(|_| CliError::Failed("the recorder thread panicked".into()))?;
-    if let Some(path) = &a.csv {
-        write_samples_csv(path, &samples)?;
+    let rec = recorder.join().map_err(|_| CliError::Failed("the recorder thread panicked".into()))?;
+    let recorded = rec.finish(Some(&report));
+    for e in &recorded.errors {
+        eprintln!("recording error: {e}");
     }
-    let summary = summary_json(a, &profile, x0, &report, &samples);
+    let summary = summary_json(a, &profile, x0, &report, &recorded);
     if let Some(path) = &a.json {
         write_json(path, &summary)?;
     }
-    print_outcome(&report, samples.len())
+    print_outcome(&report, recorded.samples as usize)
 }
 
 /// Poll signals and the session; quit once a tripped session has disabled the motor.
@@ -175,7 +189,7 @@ fn summary_json(
     profile: &Profile,
     x0: State,
     r: &SessionReport,
-    samples: &[Telemetry],
+    rec: &RecorderSummary,
 ) -> serde_json::Value {
     let s = &r.stats;
     let trips: Vec<_> = r.events.iter().filter(|e| matches!(e.kind, crate::runtime::EventKind::Trip(_))).collect();
@@ -188,8 +202,8 @@ fn summary_json(
         "duration_s": a.duration,
         "fast": a.fast,
         "x0": [x0.theta_rad, x0.omega_rad_s],
-        "samples": samples.len(),
-        "running_samples": samples.iter().filter(|t| t.state.is_running()).count(),
+        "samples": rec.samples,
+        "running_samples": rec.running_samples,
         "final_state": [r.last.pos_rad, r.last.vel_rad_s],
         "fault": r.fault.map(|f| f.as_str()),
         "fault_detail": r.fault.map(|f| f.to_string()),
@@ -197,22 +211,8 @@ fn summary_json(
         "session_state": r.state.as_str(),
         "motor_disabled": r.motor_disabled,
         "last_command_torque_nm": r.last_command.map_or(0.0, |c| c.torque_nm),
-        "dropped_samples": s.dropped_samples,
+        "dropped_samples": rec.dropped_samples.max(s.dropped_samples),
+        "recording": rec,
         "loop": s,
     })
-}
-
-/// Write the samples as CSV (`%.18e` numbers).
-pub fn write_samples_csv(path: &Path, samples: &[Telemetry]) -> Result<(), CliError> {
-    let mut out = String::with_capacity(samples.len() * 200 + 64);
-    out.push_str("time,pos,vel,torque,des_pos,des_vel,des_tau,state\n");
-    for t in samples {
-        for v in [t.time_s, t.pos_rad, t.vel_rad_s, t.torque_nm, t.des_pos_rad, t.des_vel_rad_s, t.des_torque_nm] {
-            out.push_str(&fmt_e18(v));
-            out.push(',');
-        }
-        out.push_str(t.state.as_str());
-        out.push('\n');
-    }
-    std::fs::write(path, out).map_err(|e| CliError::Failed(format!("{}: cannot write: {e}", path.display())))
 }

@@ -10,6 +10,8 @@ pub mod overrides;
 pub mod preset;
 pub mod profile;
 pub mod raw;
+pub mod scenario;
+pub mod scenario_raw;
 pub mod source;
 
 pub use error::ConfigError;

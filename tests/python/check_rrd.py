@@ -1,0 +1,127 @@
+#!/usr/bin/env python3
+"""Read a pendulum .rrd back with the real Rerun SDK (rerun-sdk[datafusion]==0.36.3) and check it.
+
+Usage: check_rrd.py FILE.rrd [--csv FILE.csv] [--min-rows N] [--exact] [--hash HASH]
+
+* opens the file with rerun.experimental.RrdReader(...).stream().collect() (works on files
+  without a footer, i.e. after a crash) and reads the `tick` index as a DataFrame;
+* checks that every scalar series has the same rows, ticks strictly increase, session_time is
+  tick x period, |torque| stays finite, and the static metadata names the profile hash;
+* with --csv: the first min(rrd, csv) rows of theta/omega/torque equal the CSV's values
+  (exactly: both carry the same f64), and with --exact the row counts are equal.
+Prints one JSON line with the counts; exit code 0 iff every check holds.
+"""
+
+import argparse
+import json
+import math
+import sys
+
+from rerun.experimental import RrdReader
+
+SERIES = [
+    "/state/theta",
+    "/state/omega",
+    "/desired/theta",
+    "/desired/omega",
+    "/torque/measured",
+    "/torque/desired",
+    "/energy",
+    "/timing/period_error",
+    "/timing/compute",
+    "/timing/round_trip",
+]
+
+
+def fail(msg):
+    print(f"check_rrd: FAIL: {msg}", file=sys.stderr)
+    sys.exit(1)
+
+
+def col(name):
+    return f"{name}:Scalars:scalars"
+
+
+def read_csv(path):
+    with open(path, encoding="utf-8") as f:
+        header = f.readline().strip().split(",")
+        rows = []
+        for line in f:
+            if not line.endswith("\n"):
+                break  # a killed writer's partial last line
+            rows.append(line.strip().split(","))
+    idx = {name: i for i, name in enumerate(header)}
+    if header[:4] != ["time", "position", "velocity", "torque"]:
+        fail(f"{path}: header starts {header[:4]}, expected the reference's time,position,velocity,torque")
+    return idx, rows
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("rrd")
+    ap.add_argument("--csv")
+    ap.add_argument("--min-rows", type=int, default=1)
+    ap.add_argument("--exact", action="store_true")
+    ap.add_argument("--hash")
+    a = ap.parse_args()
+
+    reader = RrdReader(a.rrd)
+    recs = reader.recordings()
+    if len(recs) != 1 or recs[0].application_id != "pendulum":
+        fail(f"expected one 'pendulum' recording, found {recs}")
+    store = reader.stream().collect()
+    df = store.reader(index="tick", contents="/**").to_pandas()
+    missing = [s for s in SERIES if col(s) not in df.columns]
+    if missing:
+        fail(f"missing series {missing}; columns: {list(df.columns)}")
+    data = df[df[col("/state/theta")].notna()].sort_values("tick")
+    n = len(data)
+    for s in SERIES:
+        k = int(data[col(s)].notna().sum())
+        if k != n:
+            fail(f"{s} has {k} rows, /state/theta has {n}")
+    if n < a.min_rows:
+        fail(f"{n} rows, expected at least {a.min_rows}")
+    ticks = data["tick"].to_numpy()
+    if not all(ticks[i] < ticks[i + 1] for i in range(n - 1)):
+        fail("ticks do not increase")
+    theta = [float(v[0]) for v in data[col("/state/theta")]]
+    omega = [float(v[0]) for v in data[col("/state/omega")]]
+    tau = [float(v[0]) for v in data[col("/torque/measured")]]
+    if not all(math.isfinite(x) for x in theta + omega + tau):
+        fail("non-finite values")
+    times = [t.total_seconds() for t in data["session_time"]]
+    if n > 2:
+        period = (times[-1] - times[0]) / (ticks[-1] - ticks[0])
+        for t, k in zip(times, ticks):
+            if abs(t - times[0] - (k - ticks[0]) * period) > 1e-6:
+                fail(f"session_time {t} does not match tick {k} x period {period}")
+
+    static = store.reader(index=None).to_pandas()
+    info = str(static["/meta/info:TextDocument:text"].iloc[0][0])
+    profile = str(static["/meta/profile:TextDocument:text"].iloc[0][0])
+    if "pendulum" not in info or "hash" not in profile:
+        fail(f"metadata incomplete: {info!r}")
+    if a.hash and a.hash not in info:
+        fail(f"profile hash {a.hash} not in /meta/info: {info!r}")
+
+    out = {"rows": n, "first_tick": int(ticks[0]) if n else None, "last_tick": int(ticks[-1]) if n else None}
+    if a.csv:
+        idx, rows = read_csv(a.csv)
+        out["csv_rows"] = len(rows)
+        if a.exact and len(rows) != n:
+            fail(f"csv has {len(rows)} rows, rrd has {n}")
+        m = min(n, len(rows))
+        for i in range(m):
+            r = rows[i]
+            if int(r[idx["tick"]]) != int(ticks[i]):
+                fail(f"row {i}: csv tick {r[idx['tick']]} != rrd tick {ticks[i]}")
+            for name, series in (("position", theta), ("velocity", omega), ("torque", tau)):
+                if float(r[idx[name]]) != series[i]:
+                    fail(f"row {i}: csv {name} {r[idx[name]]} != rrd {series[i]!r}")
+        out["compared_rows"] = m
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
