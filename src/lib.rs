@@ -13,5 +13,6 @@ pub mod hardware;
 pub mod plant;
 pub mod record;
 pub mod runtime;
+pub mod script;
 pub mod sim;
 pub mod traj;

@@ -4,7 +4,9 @@ pub mod common;
 pub mod controllers;
 pub mod demo;
 pub mod motor;
+pub mod replay;
 pub mod run;
+pub mod script;
 pub mod sim;
 pub mod virtual_motor;
 
@@ -31,6 +33,10 @@ pub enum Command {
     Demo(demo::DemoArgs),
     /// Run a whole headless session: arm, run, stop, disable.
     Run(run::RunArgs),
+    /// Run a scenario headless and check its assertions (exit 0 iff all hold).
+    Script(script::ScriptArgs),
+    /// Summarise a recording and re-run a controller against it offline.
+    Replay(replay::ReplayArgs),
     /// Encode MIT commands and decode motor replies (bench debugging).
     Motor(motor::MotorArgs),
     /// Emulate the AK80-6 and its pendulum on a (v)CAN interface.
@@ -45,6 +51,8 @@ pub fn main() -> ExitCode {
         Some(Command::Controllers(a)) => controllers::run(&a),
         Some(Command::Demo(a)) => demo::run(&a),
         Some(Command::Run(a)) => run::run(&a),
+        Some(Command::Script(a)) => script::run(&a),
+        Some(Command::Replay(a)) => replay::run(&a),
         Some(Command::Motor(a)) => motor::run(&a),
         Some(Command::VirtualMotor(a)) => virtual_motor::run(&a),
         None => demo::run(&demo::DemoArgs::default()),

@@ -232,7 +232,7 @@ impl Scenario {
 fn with_line(src: &SourceText, e: ConfigError) -> ConfigError {
     match e {
         ConfigError::Parse { location, message } => {
-            let line = location.rsplitn(3, ':').nth(1).and_then(|l| l.parse::<usize>().ok());
+            let line = location.rsplit(':').nth(1).and_then(|l| l.parse::<usize>().ok());
             let text = line.and_then(|l| src.text.lines().nth(l.saturating_sub(1))).map(str::trim);
             let message = match text {
                 Some(t) if !t.is_empty() => format!("{message} (in `{t}`)"),

@@ -86,7 +86,7 @@ pub enum RawStep {
     /// `"arm"`, `"start"`, …
     Name(String),
     /// `{ key = value }`.
-    Table(RawStepTable),
+    Table(Box<RawStepTable>),
 }
 
 impl<'de> Deserialize<'de> for RawStep {
@@ -104,7 +104,7 @@ impl<'de> Deserialize<'de> for RawStep {
                 Ok(RawStep::Name(v.to_string()))
             }
             fn visit_map<A: MapAccess<'de>>(self, m: A) -> Result<RawStep, A::Error> {
-                RawStepTable::deserialize(MapAccessDeserializer::new(m)).map(RawStep::Table)
+                RawStepTable::deserialize(MapAccessDeserializer::new(m)).map(|t| RawStep::Table(Box::new(t)))
             }
         }
         d.deserialize_any(V)

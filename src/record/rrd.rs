@@ -27,7 +27,10 @@ use std::time::Duration;
 pub const FLUSH_TICK: Duration = Duration::from_millis(50);
 
 /// Scalar series: entity path and how to read it from a sample.
-const SERIES: [(&str, fn(&Telemetry) -> f64); 10] = [
+/// Reads one scalar from a sample.
+type Getter = fn(&Telemetry) -> f64;
+
+const SERIES: [(&str, Getter); 10] = [
     ("state/theta", |t| t.pos_rad),
     ("state/omega", |t| t.vel_rad_s),
     ("desired/theta", |t| t.des_pos_rad),

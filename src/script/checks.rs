@@ -90,7 +90,11 @@ impl Tracker {
         let mut out = Vec::new();
         if let Some(lim) = a.max_abs_torque_nm {
             let m = self.max_abs_torque_nm;
-            out.push(Check::new(format!("assert.max_abs_torque_nm ≤ {lim}"), m <= lim, format!("max |τ| = {m:.6} N·m")));
+            out.push(Check::new(
+                format!("assert.max_abs_torque_nm ≤ {lim}"),
+                m <= lim,
+                format!("max |τ| = {m:.6} N·m"),
+            ));
         }
         if let Some((by, c)) = &a.upright_by {
             let msg = self.upright_at.map_or_else(

@@ -1,0 +1,95 @@
+//! `pendulum replay FILE.csv|FILE.rrd [--controller PRESET]`: summarise a recording and
+//! re-run a controller against its measurements (see [`crate::record::replay`]).
+//!
+//! Exit code 0, or 1 with `--controller` when a row differs by more than `--tolerance`
+//! (a regression check for controller changes); 2 for unreadable input.
+
+use super::CliError;
+use super::common::{ProfileArgs, write_json};
+use crate::controllers::build_controller;
+use crate::record::replay::{ReplayDiff, ReplaySummary, replay};
+use crate::runtime::SessionConfig;
+use clap::Args;
+use serde_json::json;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Arguments of `pendulum replay`.
+#[derive(Debug, Clone, Args)]
+pub struct ReplayArgs {
+    /// A recording: our CSV, the reference's data_measured.csv, or an .rrd (through its CSV).
+    pub file: PathBuf,
+    /// Re-run this controller preset against the recorded measurements.
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Profile (model and torque limit of the replayed controller).
+    #[command(flatten)]
+    pub profile: ProfileArgs,
+    /// Rows whose torque differs by more than this count as different, N·m.
+    #[arg(long, default_value = "1e-9")]
+    pub tolerance: f64,
+    /// Write the summary (and the comparison) as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+}
+
+/// Run `pendulum replay`.
+pub fn run(a: &ReplayArgs) -> Result<ExitCode, CliError> {
+    let controller = match &a.controller {
+        Some(name) => {
+            let profile = a.profile.load()?;
+            let (c, _) = build_controller(name, &profile).map_err(CliError::input)?;
+            Some((c, SessionConfig::from_profile(&profile).gains))
+        }
+        None => None,
+    };
+    let (s, diff) = replay(&a.file, controller, a.tolerance).map_err(CliError::input)?;
+    print_summary(&s);
+    if let Some(d) = &diff {
+        print_diff(a.controller.as_deref().unwrap_or(""), d);
+    }
+    if let Some(p) = &a.json {
+        write_json(p, &json!({ "summary": s, "replay": diff, "controller": a.controller }))?;
+    }
+    Ok(match diff {
+        Some(d) if d.rows_beyond > 0 => ExitCode::FAILURE,
+        _ => ExitCode::SUCCESS,
+    })
+}
+
+fn print_summary(s: &ReplaySummary) {
+    println!("{}: {} samples over {:.3} s ({:.1} Hz)", s.file, s.samples, s.duration_s, s.rate_hz);
+    print!("  max |τ| measured {:.4} N·m", s.max_abs_torque_nm);
+    match s.max_abs_des_torque_nm {
+        Some(d) => println!(", commanded {d:.4} N·m"),
+        None => println!(),
+    }
+    match s.swing_up_time_s {
+        Some(t) => println!("  swing-up (|θ − π| ≤ 0.1 rad, |θ̇| ≤ 1 rad/s) at t = {t:.3} s"),
+        None => println!("  never upright (|θ − π| ≤ 0.1 rad, |θ̇| ≤ 1 rad/s)"),
+    }
+    println!("  final θ = {:.6} rad, θ̇ = {:.6} rad/s", s.final_state[0], s.final_state[1]);
+    let list = |v: &[(f64, String)]| v.iter().map(|(t, x)| format!("{x}@{t:.3}s")).collect::<Vec<_>>().join(", ");
+    if !s.state_changes.is_empty() {
+        println!("  states: {}", list(&s.state_changes));
+    }
+    if !s.controllers.is_empty() {
+        println!("  controllers: {}", list(&s.controllers));
+    }
+    if !s.trips.is_empty() {
+        println!("  trips: {}", list(&s.trips));
+    }
+    if s.partial_lines > 0 {
+        println!("  (skipped a partial last line: the writer was killed)");
+    }
+}
+
+fn print_diff(name: &str, d: &ReplayDiff) {
+    println!(
+        "replayed '{name}' on {} rows against the recorded {}: max |Δτ| {:.3e} N·m, mean {:.3e} N·m, {} rows beyond {:.1e} N·m",
+        d.rows, d.against, d.max_abs_diff_nm, d.mean_abs_diff_nm, d.rows_beyond, d.tolerance_nm
+    );
+    if let Some((line, t, rec, rep)) = d.first_beyond {
+        println!("  first difference: line {line}, t = {t:.6} s: recorded {rec:.6} N·m, replayed {rep:.6} N·m");
+    }
+}

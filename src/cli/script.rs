@@ -1,0 +1,101 @@
+//! `pendulum script FILE`: run a scenario headless and check its assertions.
+//!
+//! Exit code 0 iff every check holds, 1 if one fails (or the session cannot run), 2 for a
+//! malformed scenario (the message names the file, line, column and field). `--junit` writes
+//! one test case per check, `--json` the outcome, `--record`/`--csv` the recording.
+
+use super::CliError;
+use super::common::write_json;
+use crate::config::scenario::{Mode, Scenario};
+use crate::record::RecorderConfig;
+use crate::script::{ScriptError, ScriptOptions, ScriptOutcome, junit::junit_xml, run_scenario};
+use clap::Args;
+use serde_json::json;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::AtomicUsize;
+
+/// Arguments of `pendulum script`.
+#[derive(Debug, Clone, Args)]
+pub struct ScriptArgs {
+    /// The scenario (TOML).
+    pub file: PathBuf,
+    /// Write a Rerun recording.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub record: Option<PathBuf>,
+    /// Stream the recording to a Rerun viewer (HOST:PORT or rerun+http://HOST:PORT/proxy).
+    #[arg(long, value_name = "ADDR")]
+    pub rerun_connect: Option<String>,
+    /// Write every sample as CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    pub csv: Option<PathBuf>,
+    /// Write the outcome as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Write JUnit XML (one test case per check).
+    #[arg(long, value_name = "FILE.xml")]
+    pub junit: Option<PathBuf>,
+    /// Use the simulated motor even if the profile's backend is "can".
+    #[arg(long)]
+    pub sim: bool,
+}
+
+/// Run `pendulum script`.
+pub fn run(a: &ScriptArgs) -> Result<ExitCode, CliError> {
+    let sc = Scenario::load(&a.file).map_err(CliError::input)?;
+    let signal = Arc::new(AtomicUsize::new(0));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
+        signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
+    }
+    let opts = ScriptOptions {
+        recorder: RecorderConfig { rrd: a.record.clone(), connect: a.rerun_connect.clone(), csv: a.csv.clone() },
+        sim: a.sim,
+        signal: Some(signal),
+    };
+    let out = run_scenario(&sc, &opts).map_err(|e| match e {
+        ScriptError::Input(m) => CliError::Input(m),
+        ScriptError::Failed(m) => CliError::Failed(m),
+    })?;
+    print_outcome(&out);
+    if let Some(p) = &a.junit {
+        std::fs::write(p, junit_xml(&out.name, &out.checks, out.wall_s))
+            .map_err(|e| CliError::Failed(format!("{}: cannot write: {e}", p.display())))?;
+    }
+    if let Some(p) = &a.json {
+        write_json(p, &outcome_json(&out))?;
+    }
+    Ok(if out.passed() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+}
+
+fn print_outcome(out: &ScriptOutcome) {
+    let mode = if out.mode == Mode::Fast { "fast" } else { "paced" };
+    println!(
+        "scenario '{}' ({mode}, profile '{}' {}): {} samples, {:.2} s session time in {:.2} s",
+        out.name, out.profile.0, out.profile.1, out.recording.samples, out.report.last.time_s, out.wall_s
+    );
+    for c in &out.checks {
+        println!("  {} {}: {}", if c.passed { "PASS" } else { "FAIL" }, c.name, c.message);
+    }
+    let failed = out.checks.iter().filter(|c| !c.passed).count();
+    println!("{} of {} checks passed", out.checks.len() - failed, out.checks.len());
+}
+
+fn outcome_json(out: &ScriptOutcome) -> serde_json::Value {
+    let r = &out.report;
+    json!({
+        "scenario": out.name,
+        "mode": if out.mode == Mode::Fast { "fast" } else { "paced" },
+        "passed": out.passed(),
+        "checks": out.checks,
+        "profile": out.profile.0,
+        "profile_hash": out.profile.1,
+        "final_state": [r.last.pos_rad, r.last.vel_rad_s],
+        "session_state": r.state.as_str(),
+        "fault": r.fault.map(|f| f.as_str()),
+        "events": r.events,
+        "recording": out.recording,
+        "loop": r.stats,
+        "wall_s": out.wall_s,
+    })
+}

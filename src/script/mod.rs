@@ -1,0 +1,211 @@
+//! Scripted sessions: run a [`Scenario`] headless on the session runtime and check it.
+//!
+//! The control thread is the runtime's own ([`SessionBuilder`]); this module only supervises
+//! it: it consumes every sample (writing the recording, tracking the assertions, walking the
+//! steps) and queues the steps' commands. In fast mode the loop runs on a credit clock with a
+//! window of one tick ([`crate::record::credit`]): tick `k + 1` starts only after the
+//! supervisor has seen sample `k`, so a scenario gives the same samples on every run and every
+//! machine. Paced mode (requested by the scenario, or on hardware) runs in real time and the
+//! supervisor reacts within a few milliseconds. SIGINT/SIGTERM/SIGHUP trip the e-stop and
+//! abort the remaining steps.
+
+pub mod checks;
+pub mod junit;
+mod steps;
+
+pub use checks::{Check, Tracker};
+
+use crate::config::scenario::{Mode, ProfileRef, Scenario, Step};
+use crate::config::{MotorBackend, Profile};
+use crate::controllers::{Controller, build_controller};
+use crate::hardware::backend::open_can_motor;
+use crate::record::{Recorder, RecorderConfig, RecorderSummary, RecordingMeta, credit_clock};
+use crate::runtime::{Motor, SessionBuilder, SessionConfig, SessionHandle, SessionReport};
+use crate::sim::motor::SimMotor;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc::RecvTimeoutError;
+use std::time::{Duration, Instant};
+use steps::Steps;
+use thiserror::Error;
+
+/// Why a scenario could not be run (as opposed to: ran and failed a check).
+#[derive(Debug, Error)]
+pub enum ScriptError {
+    /// Bad input: profile, presets, steps that the backend cannot do.
+    #[error("{0}")]
+    Input(String),
+    /// The session or the recording could not start.
+    #[error("{0}")]
+    Failed(String),
+}
+
+/// How to run a scenario.
+#[derive(Debug, Clone, Default)]
+pub struct ScriptOptions {
+    /// Where the recording goes.
+    pub recorder: RecorderConfig,
+    /// Use the simulated motor even if the profile's backend is `can`.
+    pub sim: bool,
+    /// Stop on these signals (shared with the caller's handler); `None`: no signal handling.
+    pub signal: Option<Arc<AtomicUsize>>,
+}
+
+/// The result of a scenario.
+#[derive(Debug, Clone)]
+pub struct ScriptOutcome {
+    /// Scenario name.
+    pub name: String,
+    /// Fast or paced.
+    pub mode: Mode,
+    /// Every check: the steps, then the assertions, then the motor's final state.
+    pub checks: Vec<Check>,
+    /// The session's report.
+    pub report: SessionReport,
+    /// The recording's summary.
+    pub recording: RecorderSummary,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Profile name and hash.
+    pub profile: (String, String),
+}
+
+impl ScriptOutcome {
+    /// Whether every check holds.
+    pub fn passed(&self) -> bool {
+        self.checks.iter().all(|c| c.passed)
+    }
+}
+
+fn input(e: impl std::fmt::Display) -> ScriptError {
+    ScriptError::Input(e.to_string())
+}
+
+/// Load the scenario's profile with its overrides.
+pub fn load_profile(sc: &Scenario) -> Result<Profile, ScriptError> {
+    let r = match &sc.profile {
+        ProfileRef::Builtin => Profile::builtin_sim(&sc.set),
+        ProfileRef::Path(p) => Profile::load(p, &sc.set),
+    };
+    r.map_err(|e| ScriptError::Input(format!("{}: profile: {e}", sc.path.display())))
+}
+
+/// Everything a session needs, built and checked before it starts.
+struct Prepared {
+    profile: Profile,
+    controller: Box<dyn Controller>,
+    switches: Vec<Box<dyn Controller>>,
+    motor: Box<dyn Motor>,
+    mode: Mode,
+}
+
+fn prepare(sc: &Scenario, opts: &ScriptOptions) -> Result<Prepared, ScriptError> {
+    let profile = load_profile(sc)?;
+    let at = |e: &dyn std::fmt::Display| ScriptError::Input(format!("{}: {e}", sc.path.display()));
+    let (controller, _) = build_controller(&sc.controller, &profile).map_err(|e| at(&e))?;
+    let mut switches = Vec::new();
+    for s in &sc.steps {
+        if let Step::Switch(name) = s {
+            switches.push(build_controller(name, &profile).map_err(|e| at(&e))?.0);
+        }
+    }
+    let on_hardware = profile.motor.backend == MotorBackend::Can && !opts.sim;
+    let perturbs = sc.steps.iter().any(|s| matches!(s, Step::Perturb { .. }));
+    if on_hardware && (sc.x0.is_some() || perturbs || sc.mode == Some(Mode::Fast)) {
+        return Err(at(
+            &"'x0', 'perturb' and mode \"fast\" need the simulated motor (the profile's backend is \"can\")",
+        ));
+    }
+    let motor: Box<dyn Motor> = if on_hardware {
+        Box::new(
+            open_can_motor(&profile)
+                .map_err(|e| ScriptError::Failed(format!("{e} (motor on {})", profile.motor.interface)))?,
+        )
+    } else {
+        Box::new(SimMotor::from_profile(&profile).map_err(input)?.with_state(sc.x0.unwrap_or(profile.sim.x0)))
+    };
+    let mode = if on_hardware { Mode::Paced } else { sc.mode.unwrap_or(Mode::Fast) };
+    Ok(Prepared { profile, controller, switches, motor, mode })
+}
+
+/// Run `sc` to the end and check it.
+pub fn run_scenario(sc: &Scenario, opts: &ScriptOptions) -> Result<ScriptOutcome, ScriptError> {
+    let p = prepare(sc, opts)?;
+    let cfg = SessionConfig::from_profile(&p.profile);
+    let max_ticks = cfg.ticks_for(sc.max_duration_s) + 1;
+    let mut builder = SessionBuilder::new(SessionConfig { max_ticks: Some(max_ticks), ..cfg });
+    let mut credits = None;
+    if p.mode == Mode::Fast {
+        let (clock, c) = credit_clock(1);
+        builder = builder.clock(Box::new(clock));
+        credits = Some(c);
+    }
+    let rx = builder.recorder(1 << 16);
+    let meta = RecordingMeta::new(&p.profile, &sc.controller)
+        .with("scenario", format!("{} ({})", sc.name, sc.path.display()))
+        .with("mode", if p.mode == Mode::Fast { "fast" } else { "paced" });
+    let mut rec = Recorder::open(&opts.recorder, &meta).map_err(|e| ScriptError::Failed(e.to_string()))?;
+    let mut tracker = Tracker::new(&sc.asserts);
+    let mut steps = Steps::new(sc.steps.clone(), p.switches);
+    let started = Instant::now();
+    let handle = builder.spawn(p.motor, p.controller).map_err(|e| ScriptError::Failed(e.to_string()))?;
+    let wait = if credits.is_some() { Duration::from_secs(2) } else { Duration::from_millis(10) };
+    loop {
+        match rx.recv_timeout(wait) {
+            Ok(t) => {
+                rec.push(&t);
+                tracker.on(&t);
+                let cmds =
+                    if signalled(opts, &handle) { steps.abort("aborted by a signal") } else { steps.on_sample(&t) };
+                send_all(&handle, cmds);
+            }
+            Err(RecvTimeoutError::Timeout) if !handle.is_finished() => rec.poll(),
+            Err(_) => break,
+        }
+        if let Some(c) = &credits {
+            c.grant(1);
+        }
+    }
+    let report = handle.join().map_err(|e| ScriptError::Failed(e.to_string()))?;
+    if !steps.is_done() {
+        steps.abort("the session ended before this step (max_duration_s or a panic)");
+    }
+    let mut checks = steps.checks(&report);
+    checks.extend(tracker.checks(&report));
+    checks.push(Check::new(
+        "motor disabled at the end",
+        report.motor_disabled,
+        format!("final session state {}", report.state.as_str()),
+    ));
+    let recording = rec.finish(Some(&report));
+    for e in &recording.errors {
+        checks.push(Check::new("recording", false, e.clone()));
+    }
+    Ok(ScriptOutcome {
+        name: sc.name.clone(),
+        mode: p.mode,
+        checks,
+        report,
+        recording,
+        wall_s: started.elapsed().as_secs_f64(),
+        profile: (p.profile.name.clone(), p.profile.hash()),
+    })
+}
+
+fn signalled(opts: &ScriptOptions, handle: &SessionHandle) -> bool {
+    let Some(sig) = &opts.signal else { return false };
+    match sig.load(Ordering::SeqCst) {
+        0 => false,
+        s => {
+            handle.estop_latch().trip_signal(s as i32);
+            true
+        }
+    }
+}
+
+fn send_all(handle: &SessionHandle, cmds: Vec<crate::runtime::Command>) {
+    for c in cmds {
+        // A closed queue means the session has ended; the checks report what was not applied.
+        let _ = handle.send(c);
+    }
+}
