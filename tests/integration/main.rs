@@ -7,7 +7,9 @@ mod closed_loop;
 mod fixtures;
 mod golden;
 mod profiles;
+mod record;
 mod runtime;
+mod scenarios;
 mod vcan;
 
 /// Path inside the repository.
