@@ -16,7 +16,9 @@ use crate::config::{MotorBackend, Profile};
 use crate::controllers::build_controller;
 use crate::hardware::backend::open_can_motor;
 use crate::plant::State;
-use crate::record::{self, Recorder, RecorderConfig, RecorderSummary, RecordingMeta, credit_clock};
+use crate::record::{
+    self, FOOTER_MAX_SESSION_S, Recorder, RecorderConfig, RecorderSummary, RecordingMeta, credit_clock,
+};
 use crate::runtime::motor::Motor;
 use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionHandle, SessionReport};
 use crate::sim::motor::SimMotor;
@@ -62,6 +64,10 @@ pub struct RunArgs {
     /// Stream the recording live to a Rerun viewer (HOST:PORT or rerun+http://HOST:PORT/proxy).
     #[arg(long, value_name = "ADDR")]
     pub rerun_connect: Option<String>,
+    /// Leave out the .rrd footer (default for sessions over 600 s: its index grows in memory;
+    /// add it later with `rerun rrd optimize`).
+    #[arg(long)]
+    pub no_rrd_footer: bool,
 }
 
 /// Recorder queue length (a full queue drops samples and counts them).
@@ -104,7 +110,12 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
         credits = Some(c);
     }
     let rx = builder.recorder(RECORDER_CAPACITY);
-    let sinks = RecorderConfig { rrd: a.record.clone(), connect: a.rerun_connect.clone(), csv: a.csv.clone() };
+    let sinks = RecorderConfig {
+        rrd: a.record.clone(),
+        connect: a.rerun_connect.clone(),
+        csv: a.csv.clone(),
+        no_rrd_footer: a.no_rrd_footer || a.duration > FOOTER_MAX_SESSION_S,
+    };
     let meta = RecordingMeta::new(&profile, &a.controller)
         .with("backend", if on_hardware { "can" } else { "sim" })
         .with("command", std::env::args().collect::<Vec<_>>().join(" "));

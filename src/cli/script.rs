@@ -7,7 +7,7 @@
 use super::CliError;
 use super::common::write_json;
 use crate::config::scenario::{Mode, Scenario};
-use crate::record::RecorderConfig;
+use crate::record::{FOOTER_MAX_SESSION_S, RecorderConfig};
 use crate::script::{ScriptError, ScriptOptions, ScriptOutcome, junit::junit_xml, run_scenario};
 use clap::Args;
 use serde_json::json;
@@ -39,6 +39,9 @@ pub struct ScriptArgs {
     /// Use the simulated motor even if the profile's backend is "can".
     #[arg(long)]
     pub sim: bool,
+    /// Leave out the .rrd footer (default when max_duration_s is over 600 s).
+    #[arg(long)]
+    pub no_rrd_footer: bool,
 }
 
 /// Run `pendulum script`.
@@ -49,7 +52,12 @@ pub fn run(a: &ScriptArgs) -> Result<ExitCode, CliError> {
         signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
     }
     let opts = ScriptOptions {
-        recorder: RecorderConfig { rrd: a.record.clone(), connect: a.rerun_connect.clone(), csv: a.csv.clone() },
+        recorder: RecorderConfig {
+            rrd: a.record.clone(),
+            connect: a.rerun_connect.clone(),
+            csv: a.csv.clone(),
+            no_rrd_footer: a.no_rrd_footer || sc.max_duration_s > FOOTER_MAX_SESSION_S,
+        },
         sim: a.sim,
         signal: Some(signal),
     };

@@ -22,7 +22,7 @@ pub mod rrd;
 
 pub use credit::{CreditClock, Credits, credit_clock};
 pub use read::{RecordedRow, RecordingReader};
-pub use recorder::{Recorder, RecorderConfig, RecorderSummary, spawn};
+pub use recorder::{FOOTER_MAX_SESSION_S, Recorder, RecorderConfig, RecorderSummary, spawn};
 
 use crate::config::Profile;
 use thiserror::Error;

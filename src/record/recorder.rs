@@ -20,7 +20,14 @@ pub struct RecorderConfig {
     pub connect: Option<String>,
     /// CSV file.
     pub csv: Option<PathBuf>,
+    /// Leave out the `.rrd` footer (its chunk index grows with the session; add it later with
+    /// `rerun rrd optimize`).
+    pub no_rrd_footer: bool,
 }
+
+/// Sessions longer than this skip the `.rrd` footer by default (its index would exceed
+/// ~200 MiB of memory), s.
+pub const FOOTER_MAX_SESSION_S: f64 = 600.0;
 
 impl RecorderConfig {
     /// Whether anything is recorded.
@@ -64,7 +71,7 @@ impl Recorder {
     /// Open the sinks of `cfg`.
     pub fn open(cfg: &RecorderConfig, meta: &RecordingMeta) -> Result<Self, RecordError> {
         let rrd = if cfg.rrd.is_some() || cfg.connect.is_some() {
-            Some(RrdSink::open(cfg.rrd.as_deref(), cfg.connect.as_deref(), meta)?)
+            Some(RrdSink::open(cfg.rrd.as_deref(), cfg.connect.as_deref(), !cfg.no_rrd_footer, meta)?)
         } else {
             None
         };

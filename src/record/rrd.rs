@@ -5,7 +5,9 @@
 //! timelines `tick` (sequence) and `session_time` (duration). The batcher's flush tick is
 //! [`FLUSH_TICK`] (50 ms instead of rerun's 200 ms, unless `RERUN_FLUSH_TICK_SECS` is set), so
 //! after a `kill -9` the file holds everything up to about 100 ms before the kill. The file
-//! writer writes each chunk straight to the file (no user-space buffer, no fsync).
+//! writer writes each chunk straight to the file (no user-space buffer, no fsync). The footer
+//! (a chunk index written at close) is optional: its index stays in memory for the whole
+//! session (~1.5 KB per chunk, ~0.35 MB per minute at any rate), so very long sessions skip it.
 //!
 //! Entity tree (SI units: rad, rad/s, N·m, J, s):
 //! `/state/theta`, `/state/omega`, `/desired/theta`, `/desired/omega`, `/torque/measured`,
@@ -25,6 +27,9 @@ use std::time::Duration;
 
 /// The batcher flush tick used unless `RERUN_FLUSH_TICK_SECS` overrides it.
 pub const FLUSH_TICK: Duration = Duration::from_millis(50);
+
+/// Rerun's in-flight limit (its default is 100 MiB); beyond it the recorder thread waits.
+pub const MAX_BYTES_IN_FLIGHT: u64 = 16 << 20;
 
 /// Scalar series: entity path and how to read it from a sample.
 /// Reads one scalar from a sample.
@@ -63,20 +68,32 @@ fn err(e: impl std::fmt::Display) -> RecordError {
 
 /// The batcher configuration: rerun's default with a 50 ms tick (the environment wins).
 pub fn batcher_config() -> ChunkBatcherConfig {
-    let base = ChunkBatcherConfig { flush_tick: FLUSH_TICK, ..ChunkBatcherConfig::DEFAULT };
+    let base = ChunkBatcherConfig {
+        flush_tick: FLUSH_TICK,
+        max_bytes_in_flight: MAX_BYTES_IN_FLIGHT,
+        ..ChunkBatcherConfig::DEFAULT
+    };
     base.apply_env().unwrap_or(base)
 }
 
 impl RrdSink {
-    /// Open the sinks: `path` (an `.rrd` file) and/or `connect` (`rerun+http://HOST:PORT/proxy`
-    /// or `HOST:PORT`).
-    pub fn open(path: Option<&Path>, connect: Option<&str>, meta: &RecordingMeta) -> Result<Self, RecordError> {
+    /// Open the sinks: `path` (an `.rrd` file, with the footer index if `footer`) and/or
+    /// `connect` (`rerun+http://HOST:PORT/proxy` or `HOST:PORT`).
+    pub fn open(
+        path: Option<&Path>,
+        connect: Option<&str>,
+        footer: bool,
+        meta: &RecordingMeta,
+    ) -> Result<Self, RecordError> {
         let builder = RecordingStreamBuilder::new("pendulum")
             .recording_id(meta.recording_id.clone())
             .batcher_config(batcher_config());
         let mut sinks: Vec<Box<dyn LogSink>> = Vec::new();
         if let Some(p) = path {
-            sinks.push(Box::new(FileSink::new(p).map_err(|e| RecordError::Io(format!("{}: {e}", p.display())))?));
+            let opts = rerun::sink::FileSinkOptions { write_footer: footer };
+            sinks.push(Box::new(
+                FileSink::with_options(p, opts).map_err(|e| RecordError::Io(format!("{}: {e}", p.display())))?,
+            ));
         }
         if let Some(addr) = connect {
             let uri: ProxyUri = proxy_url(addr).parse().map_err(|e| RecordError::Connect(format!("{addr}: {e}")))?;
