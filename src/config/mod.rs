@@ -11,6 +11,7 @@ pub mod preset;
 pub mod profile;
 pub mod raw;
 pub mod scenario;
+mod scenario_check;
 pub mod scenario_raw;
 pub mod source;
 

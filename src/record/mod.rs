@@ -15,6 +15,7 @@
 
 pub mod credit;
 pub mod csv_sink;
+pub mod live;
 pub mod read;
 mod recorder;
 pub mod replay;

@@ -2,6 +2,7 @@
 
 use super::credit::Credits;
 use super::csv_sink::CsvSink;
+use super::live::Live;
 use super::rrd::RrdSink;
 use super::{BATCH_S, RecordError, RecordingMeta};
 use crate::runtime::{EventKind, SessionReport, SessionState, Telemetry};
@@ -51,6 +52,12 @@ pub struct RecorderSummary {
     pub rrd: Option<String>,
     /// The CSV file, if any.
     pub csv: Option<String>,
+    /// The live viewer address, if any.
+    pub live: Option<String>,
+    /// Samples the live viewer's queue could not take (the files still have them).
+    pub live_dropped_samples: u64,
+    /// Whether the live stream finished flushing within 2 s of the end.
+    pub live_delivered: bool,
     /// Write errors (a sink that fails is closed; the other one goes on).
     pub errors: Vec<String>,
 }
@@ -59,6 +66,7 @@ pub struct RecorderSummary {
 pub struct Recorder {
     rrd: Option<RrdSink>,
     csv: Option<CsvSink>,
+    live: Option<Live>,
     summary: RecorderSummary,
     next_tick: Option<u64>,
     prev: Option<(SessionState, &'static str)>,
@@ -68,29 +76,38 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// Open the sinks of `cfg`.
+    /// Open the sinks of `cfg` (the live viewer on its own thread, see [`super::live`]).
     pub fn open(cfg: &RecorderConfig, meta: &RecordingMeta) -> Result<Self, RecordError> {
-        let rrd = if cfg.rrd.is_some() || cfg.connect.is_some() {
-            Some(RrdSink::open(cfg.rrd.as_deref(), cfg.connect.as_deref(), !cfg.no_rrd_footer, meta)?)
-        } else {
-            None
-        };
+        let rrd = cfg.rrd.as_deref().map(|p| RrdSink::open(Some(p), None, !cfg.no_rrd_footer, meta)).transpose()?;
         let csv = cfg.csv.as_deref().map(CsvSink::create).transpose()?;
+        let live = cfg.connect.as_deref().map(|a| Live::start(a, meta)).transpose()?;
         let summary = RecorderSummary {
             rrd: cfg.rrd.as_ref().map(|p| p.display().to_string()),
             csv: cfg.csv.as_ref().map(|p| p.display().to_string()),
+            live: cfg.connect.clone(),
             ..RecorderSummary::default()
         };
-        Ok(Self {
+        Ok(Self::with_sinks(rrd, csv, live, summary))
+    }
+
+    /// A recorder that only streams to a viewer (the live thread's).
+    pub(super) fn live_only(addr: &str, meta: &RecordingMeta) -> Result<Self, RecordError> {
+        let rrd = RrdSink::open(None, Some(addr), false, meta)?;
+        Ok(Self::with_sinks(Some(rrd), None, None, RecorderSummary::default()))
+    }
+
+    fn with_sinks(rrd: Option<RrdSink>, csv: Option<CsvSink>, live: Option<Live>, summary: RecorderSummary) -> Self {
+        Self {
             rrd,
             csv,
+            live,
             summary,
             next_tick: None,
             prev: None,
             batch_start_s: 0.0,
             batch_len: 0,
             last_flush: Instant::now(),
-        })
+        }
     }
 
     /// Close a failing sink and remember why.
@@ -121,6 +138,9 @@ impl Recorder {
             self.text(t, "WARN", &msg);
         }
         self.next_tick = Some(t.tick + 1);
+        if let Some(l) = &mut self.live {
+            l.push(t);
+        }
         let changed = self.note_changes(t);
         if let Some(c) = &mut self.csv {
             let r = c.push(t);
@@ -213,6 +233,10 @@ impl Recorder {
         if let Some(mut c) = self.csv.take() {
             let res = c.flush();
             self.check(res, "csv");
+        }
+        if let Some(l) = self.live.take() {
+            self.summary.live_dropped_samples = l.dropped;
+            self.summary.live_delivered = l.close(Duration::from_secs(2));
         }
         self.summary
     }

@@ -19,12 +19,12 @@ use crate::config::scenario::{Mode, ProfileRef, Scenario, Step};
 use crate::config::{MotorBackend, Profile};
 use crate::controllers::{Controller, build_controller};
 use crate::hardware::backend::open_can_motor;
-use crate::record::{Recorder, RecorderConfig, RecorderSummary, RecordingMeta, credit_clock};
-use crate::runtime::{Motor, SessionBuilder, SessionConfig, SessionHandle, SessionReport};
+use crate::record::{Credits, Recorder, RecorderConfig, RecorderSummary, RecordingMeta, credit_clock};
+use crate::runtime::{Motor, SessionBuilder, SessionConfig, SessionHandle, SessionReport, Telemetry};
 use crate::sim::motor::SimMotor;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::mpsc::RecvTimeoutError;
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 use steps::Steps;
 use thiserror::Error;
@@ -149,23 +149,7 @@ pub fn run_scenario(sc: &Scenario, opts: &ScriptOptions) -> Result<ScriptOutcome
     let mut steps = Steps::new(sc.steps.clone(), p.switches);
     let started = Instant::now();
     let handle = builder.spawn(p.motor, p.controller).map_err(|e| ScriptError::Failed(e.to_string()))?;
-    let wait = if credits.is_some() { Duration::from_secs(2) } else { Duration::from_millis(10) };
-    loop {
-        match rx.recv_timeout(wait) {
-            Ok(t) => {
-                rec.push(&t);
-                tracker.on(&t);
-                let cmds =
-                    if signalled(opts, &handle) { steps.abort("aborted by a signal") } else { steps.on_sample(&t) };
-                send_all(&handle, cmds);
-            }
-            Err(RecvTimeoutError::Timeout) if !handle.is_finished() => rec.poll(),
-            Err(_) => break,
-        }
-        if let Some(c) = &credits {
-            c.grant(1);
-        }
-    }
+    supervise(&handle, &rx, credits.as_ref(), opts, &mut rec, &mut tracker, &mut steps);
     let report = handle.join().map_err(|e| ScriptError::Failed(e.to_string()))?;
     if !steps.is_done() {
         steps.abort("the session ended before this step (max_duration_s or a panic)");
@@ -190,6 +174,37 @@ pub fn run_scenario(sc: &Scenario, opts: &ScriptOptions) -> Result<ScriptOutcome
         wall_s: started.elapsed().as_secs_f64(),
         profile: (p.profile.name.clone(), p.profile.hash()),
     })
+}
+
+/// Consume every sample until the session ends: record it, track the assertions, walk the
+/// steps; in fast mode grant the next tick only after that.
+fn supervise(
+    handle: &SessionHandle,
+    rx: &Receiver<Telemetry>,
+    credits: Option<&Credits>,
+    opts: &ScriptOptions,
+    rec: &mut Recorder,
+    tracker: &mut Tracker,
+    steps: &mut Steps,
+) {
+    let wait = if credits.is_some() { Duration::from_secs(2) } else { Duration::from_millis(10) };
+    loop {
+        match rx.recv_timeout(wait) {
+            Ok(t) => {
+                rec.push(&t);
+                tracker.on(&t);
+                let cmds =
+                    if signalled(opts, handle) { steps.abort("aborted by a signal") } else { steps.on_sample(&t) };
+                send_all(handle, cmds);
+            }
+            // Fast mode: a tick that published nothing (a caught panic) still needs a credit.
+            Err(RecvTimeoutError::Timeout) if !handle.is_finished() => rec.poll(),
+            Err(_) => break,
+        }
+        if let Some(c) = credits {
+            c.grant(1);
+        }
+    }
 }
 
 fn signalled(opts: &ScriptOptions, handle: &SessionHandle) -> bool {

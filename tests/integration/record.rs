@@ -234,3 +234,46 @@ fn recorder_counts_gaps_as_dropped_samples() {
     assert_eq!((s.samples, s.dropped_samples, s.running_samples), (5, 3, 5));
     assert_eq!(read_rows(&csv).0.len(), 5);
 }
+
+#[test]
+fn rerun_connect_streams_to_a_live_server_and_survives_a_dead_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let (rrd, csv, json) = (dir.path().join("f.rrd"), dir.path().join("f.csv"), dir.path().join("f.json"));
+    let p = |x: &PathBuf| x.to_str().unwrap().to_string();
+    // Nobody listens on the port: the files are complete anyway and the run ends promptly.
+    let dead = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().to_string();
+    let args = ["run", "--fast", "--duration", "1", "--record", &p(&rrd), "--csv", &p(&csv), "--json", &p(&json)];
+    let t0 = Instant::now();
+    let o = pendulum(&[&args[..], &["--rerun-connect", &dead]].concat());
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(t0.elapsed() < Duration::from_secs(20), "a dead viewer must not stall the run");
+    assert_eq!(read_rows(&csv).0.len(), 204);
+    let Some(python) = rerun_python() else { return };
+    check_rrd(&python, &rrd, &["--csv", &p(&csv), "--exact"]);
+    // A real gRPC server (the wheel's `rerun`, saving what it receives) gets every sample.
+    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port().to_string();
+    let live = dir.path().join("live.rrd");
+    let mut server = Command::new(python.with_file_name("rerun"))
+        .args(["--bind", "127.0.0.1", "--port", &port, "--save", &p(&live)])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let addr = format!("127.0.0.1:{port}");
+    let up = (0..200).any(|_| {
+        std::thread::sleep(Duration::from_millis(50));
+        std::net::TcpStream::connect(&addr).is_ok()
+    });
+    assert!(up, "rerun server did not listen on {addr}");
+    let o = pendulum(&[&args[..], &["--rerun-connect", &addr]].concat());
+    assert!(o.status.success(), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["recording"]["live_delivered"], true, "{v}");
+    std::thread::sleep(Duration::from_millis(500));
+    let _ = Command::new("kill").args(["-INT", &server.id().to_string()]).status();
+    std::thread::sleep(Duration::from_millis(500));
+    let _ = server.kill();
+    server.wait().unwrap();
+    let out = check_rrd(&python, &live, &["--csv", &p(&csv), "--exact"]);
+    assert_eq!(out["rows"], 204, "{out}");
+}
