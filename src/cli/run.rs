@@ -46,7 +46,7 @@ pub struct RunArgs {
     /// No real-time pacing: run on simulated time as fast as possible.
     #[arg(long)]
     pub fast: bool,
-    /// Initial state THETA,OMEGA of the simulated pendulum (default: the profile's [sim] x0).
+    /// Initial state THETA,OMEGA of the simulated pendulum (default: the profile's `[sim]` x0).
     #[arg(long, value_parser = parse_state, allow_hyphen_values = true)]
     pub x0: Option<State>,
     /// Use the simulated motor even if the profile's backend is "can".

@@ -25,7 +25,7 @@ pub struct SimArgs {
     /// Controller: a preset name (file stem in controllers/), a preset path, or `none`.
     #[arg(long, default_value = "none")]
     pub controller: String,
-    /// Initial state THETA,OMEGA in rad, rad/s (default: the profile's [sim] x0).
+    /// Initial state THETA,OMEGA in rad, rad/s (default: the profile's `[sim]` x0).
     #[arg(long, value_parser = parse_state, allow_hyphen_values = true)]
     pub x0: Option<State>,
     /// Final time, s (the loop runs while t ≤ tf, as the reference).

@@ -435,7 +435,10 @@ fn cli_run_fast_clean_and_faulted() {
     assert_eq!(v["motor_disabled"], true);
     assert_eq!(v["dropped_samples"], 0);
     let body = std::fs::read_to_string(&csv).unwrap();
-    assert!(body.starts_with("time,pos,vel,torque,des_pos,des_vel,des_tau,state\n"));
+    assert!(
+        body.starts_with("time,position,velocity,torque,des_position,des_velocity,des_torque,"),
+        "the reference data_measured.csv columns, then ours"
+    );
     assert_eq!(body.lines().count(), v["samples"].as_u64().unwrap() as usize + 1);
 
     let o = pendulum(&[

@@ -55,20 +55,64 @@ fn bin() -> String {
     std::env::var("PENDULUM_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_pendulum").into())
 }
 
-fn virtual_motor(extra: &[&str]) -> Child {
-    virtual_motor_with(extra, Stdio::inherit())
+/// A running `pendulum virtual-motor`; killed when dropped (a failing test leaves none behind).
+struct Emulator {
+    child: Option<Child>,
+    log: std::sync::Arc<std::sync::Mutex<String>>,
+    reader: Option<std::thread::JoinHandle<()>>,
 }
 
-fn virtual_motor_with(extra: &[&str], stderr: Stdio) -> Child {
-    let child = Command::new(bin())
+impl Emulator {
+    /// Send SIGTERM, wait, and return its stderr.
+    fn stop(mut self) -> String {
+        if let Some(mut c) = self.child.take() {
+            let _ = Command::new("kill").args(["-TERM", &c.id().to_string()]).status();
+            let _ = c.wait();
+        }
+        if let Some(r) = self.reader.take() {
+            let _ = r.join();
+        }
+        self.log.lock().unwrap().clone()
+    }
+}
+
+impl Drop for Emulator {
+    fn drop(&mut self) {
+        if let Some(mut c) = self.child.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+/// Start the emulator and wait until it serves (the large debug binary can take about a
+/// second to start inside the TCG VM, so a fixed settling time is not enough).
+fn virtual_motor(extra: &[&str]) -> Emulator {
+    use std::io::BufRead;
+    let mut child = Command::new(bin())
         .args(["virtual-motor", "--iface", "vcan0", "--duration", "60"])
         .args(extra)
         .stdout(Stdio::null())
-        .stderr(stderr)
+        .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(500));
-    child
+    let stderr = child.stderr.take().unwrap();
+    let log = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+    let (ready_tx, ready_rx) = std::sync::mpsc::channel();
+    let sink = std::sync::Arc::clone(&log);
+    let reader = std::thread::spawn(move || {
+        for line in std::io::BufReader::new(stderr).lines().map_while(Result::ok) {
+            eprintln!("{line}");
+            if line.contains("serving") {
+                let _ = ready_tx.send(());
+            }
+            let mut l = sink.lock().unwrap();
+            l.push_str(&line);
+            l.push('\n');
+        }
+    });
+    ready_rx.recv_timeout(Duration::from_secs(20)).expect("the virtual motor did not start serving");
+    Emulator { child: Some(child), log, reader: Some(reader) }
 }
 
 fn spec() -> MotorSpec {
@@ -78,7 +122,7 @@ fn spec() -> MotorSpec {
 #[test]
 #[ignore = "runs inside the vcan VM (see socketcan_path_inside_the_vcan_vm)"]
 fn inside_vm_driver_exchanges_with_the_virtual_motor() {
-    let mut vm = virtual_motor(&[]);
+    let vm = virtual_motor(&[]);
     let bus = SocketCanBus::open("vcan0", &[0, 1]).unwrap();
     let mut m = CanMotor::new(bus, spec(), 1, Duration::from_millis(50));
     m.enable().unwrap();
@@ -98,14 +142,13 @@ fn inside_vm_driver_exchanges_with_the_virtual_motor() {
     );
     m.disable().unwrap();
     assert_eq!(m.stats().missed, 0);
-    vm.kill().ok();
-    vm.wait().ok();
+    drop(vm);
 }
 
 #[test]
 #[ignore = "runs inside the vcan VM (see socketcan_path_inside_the_vcan_vm)"]
 fn inside_vm_faults_surface_over_socketcan() {
-    let mut vm = virtual_motor(&["--drop-every", "4", "--error-after", "60:3"]);
+    let vm = virtual_motor(&["--drop-every", "4", "--error-after", "60:3"]);
     let bus = SocketCanBus::open("vcan0", &[0, 1]).unwrap();
     let mut m = CanMotor::new(bus, spec(), 1, Duration::from_millis(20));
     while m.enable().is_err() {}
@@ -124,23 +167,20 @@ fn inside_vm_faults_surface_over_socketcan() {
     assert!(missed > 0, "dropped replies are reported");
     assert_eq!(fault, Some(pendulum::runtime::motor::HwError::MotorFault(3)), "OVER_VOLTAGE arrives");
     let _ = m.disable();
-    vm.kill().ok();
-    vm.wait().ok();
+    drop(vm);
 }
 
 const CAN_PROFILE: [&str; 4] = ["--set", "motor.backend=can", "--set", "motor.interface=vcan0"];
 
 /// Stop the emulator (SIGTERM) and return what it printed: its final stored command.
-fn stop_emulator(vm: Child) -> String {
-    let _ = Command::new("kill").args(["-TERM", &vm.id().to_string()]).status();
-    let out = vm.wait_with_output().unwrap();
-    String::from_utf8_lossy(&out.stderr).into_owned()
+fn stop_emulator(vm: Emulator) -> String {
+    vm.stop()
 }
 
 #[test]
 #[ignore = "runs inside the vcan VM (see socketcan_path_inside_the_vcan_vm)"]
 fn inside_vm_whole_session_swings_up_over_socketcan() {
-    let vm = virtual_motor_with(&[], Stdio::piped());
+    let vm = virtual_motor(&[]);
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("s.json");
     let out = Command::new(bin())
@@ -164,7 +204,7 @@ fn inside_vm_whole_session_swings_up_over_socketcan() {
 #[test]
 #[ignore = "runs inside the vcan VM (see socketcan_path_inside_the_vcan_vm)"]
 fn inside_vm_sigterm_disables_the_motor_over_socketcan() {
-    let vm = virtual_motor_with(&[], Stdio::piped());
+    let vm = virtual_motor(&[]);
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("s.json");
     let child = Command::new(bin())
