@@ -10,7 +10,9 @@ mod fixtures;
 mod golden;
 mod planners;
 mod profiles;
+mod record;
 mod runtime;
+mod scenarios;
 mod vcan;
 
 /// Path inside the repository.
