@@ -49,6 +49,15 @@ pub struct ConsoleArgs {
     /// Write the session summary (JSON) here on every exit path.
     #[arg(long, value_name = "FILE")]
     pub summary: Option<PathBuf>,
+    /// Record the session to a Rerun file (and `--csv`), like `pendulum run --record`.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub record: Option<PathBuf>,
+    /// Record every sample as CSV (reference `data_measured.csv` columns first).
+    #[arg(long, value_name = "FILE.csv")]
+    pub csv: Option<PathBuf>,
+    /// Stream the session live to a Rerun viewer (HOST:PORT).
+    #[arg(long, value_name = "ADDR")]
+    pub rerun_connect: Option<String>,
     /// The planner preset the `g` key runs (planners/*.toml).
     #[arg(long, default_value = "ilqr-swingup")]
     pub planner: String,
@@ -83,6 +92,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let motor = open_motor(&profile, mode == Mode::Hardware, None)?;
     let mut builder = SessionBuilder::new(SessionConfig::from_profile(&profile));
     let events = builder.events(1024);
+    let recorder = start_recorder(&mut builder, a, &profile, &initial)?;
     let latch = EStopLatch::new();
     let handle = builder.estop_latch(latch.clone()).spawn(motor, controller).map_err(CliError::failed)?;
     let mut state = AppState::new(mode, ProfileSummary::of(&profile), presets, &initial);
@@ -92,8 +102,35 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     for s in skipped {
         state.log_line(s);
     }
+    state.recording = a.record.as_ref().or(a.csv.as_ref()).map(|p| (p.display().to_string(), 0));
     let exit = run_ui(&mut state, &handle, &events, &latch, &profile);
-    finish(handle, exit, a)
+    finish(handle, exit, a, recorder)
+}
+
+type RecorderThread = std::thread::JoinHandle<crate::record::Recorder>;
+
+/// The recorder thread when `--record`, `--csv` or `--rerun-connect` is given.
+fn start_recorder(
+    builder: &mut SessionBuilder,
+    a: &ConsoleArgs,
+    profile: &Profile,
+    controller: &str,
+) -> Result<Option<RecorderThread>, CliError> {
+    let sinks = crate::record::RecorderConfig {
+        rrd: a.record.clone(),
+        connect: a.rerun_connect.clone(),
+        csv: a.csv.clone(),
+        no_rrd_footer: false,
+    };
+    if sinks.is_empty() {
+        return Ok(None);
+    }
+    let meta = crate::record::RecordingMeta::new(profile, controller)
+        .with("backend", if a.hardware { "can" } else { "sim" })
+        .with("command", std::env::args().collect::<Vec<_>>().join(" "));
+    let rec = crate::record::Recorder::open(&sinks, &meta).map_err(CliError::failed)?;
+    let rx = builder.recorder(8192);
+    crate::record::spawn(rx, rec, None).map(Some).map_err(CliError::failed)
 }
 
 fn mode_of(profile: &Profile, hardware: bool) -> Result<Mode, CliError> {
@@ -166,6 +203,10 @@ async fn ui_loop(
                     update(state, AppEvent::Session(e));
                 }
                 jobs.poll(state);
+                if let Some((file, _)) = &state.recording {
+                    let bytes = std::fs::metadata(file).map_or(0, |m| m.len());
+                    update(state, AppEvent::Recording(bytes));
+                }
                 update(state, AppEvent::Tick(handle.latest(), handle.stats()));
                 term.draw(|f| crate::ui::render(f, state)).map_err(|e| e.to_string())?;
                 if quit_at.is_some_and(|t| tokio::time::Instant::now() >= t || !state.latest.motor_enabled) {
@@ -275,12 +316,24 @@ fn perform(action: Action, handle: &SessionHandle, state: &mut AppState, profile
 }
 
 /// Join the session (the motor ends disabled), print and write the summary.
-fn finish(handle: SessionHandle, exit: Result<Exit, String>, a: &ConsoleArgs) -> Result<ExitCode, CliError> {
+fn finish(
+    handle: SessionHandle,
+    exit: Result<Exit, String>,
+    a: &ConsoleArgs,
+    recorder: Option<RecorderThread>,
+) -> Result<ExitCode, CliError> {
     if matches!(exit, Ok(Exit::InputClosed) | Err(_)) {
         handle.estop(); // the operator's terminal is gone or the UI failed: stop the motor
     }
     let _ = handle.send(Command::Quit);
     let report = handle.join().map_err(CliError::failed)?;
+    if let Some(r) = recorder {
+        let rec = r.join().map_err(|_| CliError::Failed("the recorder thread panicked".into()))?;
+        let done = rec.finish(Some(&report));
+        for e in &done.errors {
+            let _ = writeln!(std::io::stderr(), "recording error: {e}");
+        }
+    }
     let summary = summary_json(&report, &exit);
     if let Some(path) = &a.summary {
         write_json(path, &summary)?;

@@ -23,7 +23,7 @@ pub fn render(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     let st = &s.stats;
     let wide = area.width >= 100;
     let rec = match &s.recording {
-        Some((file, size)) if wide => format!("rec {file} {}", human_bytes(*size)),
+        Some((file, size)) if area.width >= 120 => format!("rec {file} {}", human_bytes(*size)),
         Some((_, size)) => format!("rec {}", human_bytes(*size)),
         None => "rec off".into(),
     };

@@ -98,7 +98,14 @@ fn upright(screen: &str) -> bool {
 fn operator_swings_up_with_energy_shaping_lqr_then_estops() {
     let dir = tempfile::tempdir().unwrap();
     let sum = dir.path().join("summary.json");
-    let cmd = format!("{} console --controller lqr --summary {}", env!("CARGO_BIN_EXE_pendulum"), sum.display());
+    let (rrd, csv) = (dir.path().join("s.rrd"), dir.path().join("s.csv"));
+    let cmd = format!(
+        "{} console --controller lqr --summary {} --record {} --csv {}",
+        env!("CARGO_BIN_EXE_pendulum"),
+        sum.display(),
+        rrd.display(),
+        csv.display()
+    );
     let Some(t) = Tmux::start(&cmd) else { return };
     t.wait("the console", 20, |s| s.contains("DISARMED"));
     // move the selection (›) up to energy shaping + LQR, reading the screen like a person
@@ -127,6 +134,9 @@ fn operator_swings_up_with_energy_shaping_lqr_then_estops() {
     assert_eq!(s["last_command_torque_nm"], 0.0);
     let events = s["events"].to_string();
     assert!(events.contains("controller → energy-shaping-lqr") && events.contains("TRIP: estop"), "{events}");
+    let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
+    assert!(rows > 200, "the session was recorded as CSV ({rows} lines)");
+    assert!(std::fs::metadata(&rrd).unwrap().len() > 10_000, "and as .rrd");
 }
 
 #[test]
