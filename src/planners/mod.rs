@@ -16,8 +16,10 @@ pub mod cost;
 pub mod dircol;
 pub mod fddp;
 pub mod ilqr;
+pub mod kkt;
 pub mod model;
 pub mod preset;
+pub mod qpstep;
 pub mod sqp;
 
 use crate::plant::{PendulumParams, State};
