@@ -5,8 +5,9 @@
 //!     QP  min ½dᵀPd + ∇fᵀd  s.t.  ∇c·d = −c,  lo − z ≤ d ≤ hi − z  by the active-set KKT solver of
 //!     [`super::kkt`]; the added term is constant on the QP's feasible set (the exact SQP step);
 //!     ρ ×10 (≤ 1e6), then δ ×10 (≤ 1e-2), while the KKT inertia is wrong
-//! otherwise (or if that fails): each Hessian element made PSD by clipping its eigenvalues, and
-//!     the elastic QP  ∇c·d − p + q = −c,  p, q ≥ 0,  cost + 1e3·Σ(p + q)  by clarabel (interior point)
+//! otherwise (or if that fails): each Hessian element made PSD by clipping its eigenvalues, the
+//!     same QP by the KKT solver; if that fails too, the elastic QP  ∇c·d − p + q = −c,  p, q ≥ 0,
+//!     cost + 1e3·Σ(p + q)  by clarabel (interior point; always feasible)
 //! ```
 
 use super::PlanError;

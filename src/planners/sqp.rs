@@ -2,12 +2,13 @@
 //! "Numerical Optimization", 2nd ed., ch. 18: line-search SQP; filter of Fletcher & Leyffer).
 //!
 //! ```text
-//! QP:     min_d ½dᵀH̃d + ∇fᵀd + ρ·Σ(p + q)  s.t.  ∇c·d − p + q = −c,  p, q ≥ 0,  lo − z ≤ d ≤ hi − z
-//!         (clarabel, interior point; the elastic slacks p, q keep it feasible far from a solution)
+//! QP:     min_d ½dᵀH̃d + ∇fᵀd  s.t.  ∇c·d = −c,  lo − z ≤ d ≤ hi − z  (step in [`super::qpstep`]:
+//!         sparse KKT + primal–dual active set [`super::kkt`]; clarabel's elastic QP
+//!         `∇c·d − p + q = −c`, p, q ≥ 0, weight 1e3 only as a fallback)
 //! H̃:     ∇²L + ρ·(JᵀJ + Σ_active bounds eᵢeᵢᵀ) + δI — the exact Lagrangian Hessian made positive
 //!         definite by an augmented-Lagrangian term that is constant on the QP's feasible set (so
-//!         the step is the exact SQP step), ρ raised until a Cholesky factorisation succeeds;
-//!         (then a shift δ ≤ 1e-2); where none does, each element is made PSD by clipping its eigenvalues
+//!         the step is the exact SQP step), ρ raised until the KKT inertia is right (then a
+//!         shift δ ≤ 1e-2); where none is, each element is made PSD by clipping its eigenvalues
 //! search: backtracking with a filter on (‖c‖₁, f) (Wächter & Biegler 2005; Armijo on f once nearly
 //!         feasible), and a second-order correction when the full step is rejected (Maratos effect)
 //! stop:   ‖c‖∞ ≤ tol and |∇fᵀd| ≤ tol·(1 + |f|)  (the predicted decrease of the QP step)
