@@ -40,6 +40,10 @@ pub struct BoundedQp<'a> {
     pub hi: &'a [f64],
 }
 
+/// AMD orderings by working set, kept across solves whose P and J share their patterns.
+#[derive(Debug, Default)]
+pub struct Orderings(Vec<(Vec<Bound>, Vec<usize>)>);
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Bound {
     Free,
@@ -126,20 +130,28 @@ impl BoundedQp<'_> {
                 }
             }
         }
-        System { k: CscMatrix::new_from_triplets(nf + m, nf + m, ri, ci, v), rhs, map, nf }
+        System { k: csc_from_triplets(nf + m, &ri, &ci, &v), rhs, map, nf }
     }
 
-    /// Solve K·x = rhs (quasidefinite shift −εI on the constraint block, refined against ε = 0).
-    fn solve_system(s: &System) -> Result<Vec<f64>, QpFail> {
+    /// Solve K·x = rhs (quasidefinite shift −εI on the constraint block, refined against ε = 0);
+    /// `perm`: a fill-reducing ordering of this pattern if known, else AMD's is returned in it.
+    fn solve_system(s: &System, perm: &mut Option<Vec<usize>>) -> Result<Vec<f64>, QpFail> {
         let dim = s.rhs.len();
         let mut k = s.k.clone();
         for col in 0..dim {
             let last = k.colptr[col + 1] - 1; // the diagonal is the last entry of an upper column
             k.nzval[last] += if col < s.nf { 0.0 } else { -EPS };
         }
-        let settings =
-            QDLDLSettingsBuilder::default().regularize_enable(false).build().map_err(|_| QpFail::Numerical)?;
+        let mut builder = QDLDLSettingsBuilder::default();
+        builder.regularize_enable(false);
+        if let Some(p) = perm {
+            builder.perm(p.clone());
+        }
+        let settings = builder.build().map_err(|_| QpFail::Numerical)?;
         let mut f = QDLDLFactorisation::new(&k, Some(settings)).map_err(|_| QpFail::Inertia)?;
+        if perm.is_none() {
+            *perm = Some(f.perm.clone());
+        }
         if f.positive_inertia() != s.nf {
             return Err(QpFail::Inertia);
         }
@@ -156,11 +168,22 @@ impl BoundedQp<'_> {
 
     /// Solve the QP: (d, λ) with Pd + g + Jᵀλ = μ on the active bounds.
     pub fn solve(&self) -> Result<(Vec<f64>, Vec<f64>), QpFail> {
+        self.solve_cached(&mut Orderings::default())
+    }
+
+    /// [`Self::solve`], reusing the AMD orderings of earlier solves with the same sparsity
+    /// pattern (the caller's retries with another regularisation).
+    pub fn solve_cached(&self, cache: &mut Orderings) -> Result<(Vec<f64>, Vec<f64>), QpFail> {
         let (n, m) = (self.n(), self.c.len());
         let mut w = self.initial();
         for _ in 0..PASSES {
             let s = self.system(&w);
-            let x = Self::solve_system(&s)?;
+            let at = cache.0.iter().position(|(cw, _)| *cw == w);
+            let mut perm = at.map(|a| cache.0[a].1.clone());
+            let x = Self::solve_system(&s, &mut perm)?;
+            if let (None, Some(p)) = (at, perm) {
+                cache.0.push((w.clone(), p));
+            }
             let d: Vec<f64> =
                 (0..n).map(|i| if s.map[i] == usize::MAX { self.fixed_value(w[i], i) } else { x[s.map[i]] }).collect();
             let lambda = x[s.nf..s.nf + m].to_vec();
@@ -199,6 +222,40 @@ impl BoundedQp<'_> {
         }
         changed
     }
+}
+
+/// A square CSC matrix from triplets, duplicates summed: a counting sort by column, then each
+/// (short) column sorted by row — far cheaper than a comparison sort of all the triplets.
+fn csc_from_triplets(dim: usize, ri: &[usize], ci: &[usize], v: &[f64]) -> CscMatrix<f64> {
+    let mut colptr = vec![0; dim + 1];
+    for &c in ci {
+        colptr[c + 1] += 1;
+    }
+    for c in 0..dim {
+        colptr[c + 1] += colptr[c];
+    }
+    let mut next = colptr.clone();
+    let mut entries = vec![(0, 0.0); v.len()];
+    for ((&r, &c), &x) in ri.iter().zip(ci).zip(v) {
+        entries[next[c]] = (r, x);
+        next[c] += 1;
+    }
+    let (mut rowval, mut nzval) = (Vec::with_capacity(v.len()), Vec::with_capacity(v.len()));
+    let mut out = vec![0; dim + 1];
+    for c in 0..dim {
+        let col = &mut entries[colptr[c]..colptr[c + 1]];
+        col.sort_unstable_by_key(|e| e.0);
+        for &(r, x) in col.iter() {
+            if let Some(last) = nzval.last_mut().filter(|_| rowval.len() > out[c] && rowval.last() == Some(&r)) {
+                *last += x;
+            } else {
+                rowval.push(r);
+                nzval.push(x);
+            }
+        }
+        out[c + 1] = rowval.len();
+    }
+    CscMatrix::new(dim, dim, out, rowval, nzval)
 }
 
 /// r ← r − K·x for a symmetric K stored as its upper triangle.

@@ -4,14 +4,16 @@
 //! Newton phase (‖c‖∞ < 1e-2):  P = ∇²L + ρ·(JᵀJ + Σ_active eᵢeᵢᵀ) + δI, sparse (upper triplets),
 //!     QP  min ½dᵀPd + ∇fᵀd  s.t.  ∇c·d = −c,  lo − z ≤ d ≤ hi − z  by the active-set KKT solver of
 //!     [`super::kkt`]; the added term is constant on the QP's feasible set (the exact SQP step);
-//!     ρ ×10 (≤ 1e6), then δ ×10 (≤ 1e-2), while the KKT inertia is wrong
+//!     ρ ×10 (≤ 1e6), then δ ×10 (≤ 1e-2), while the KKT inertia is wrong (the retries reuse
+//!     the AMD orderings); the QP's λ is returned less its augmented part ρ·J·d (= −ρc), so the
+//!     next ∇²L uses the multipliers of the NLP
 //! otherwise (or if that fails): each Hessian element made PSD by clipping its eigenvalues, the
 //!     same QP by the KKT solver; if that fails too, the elastic QP  ∇c·d − p + q = −c,  p, q ≥ 0,
 //!     cost + 1e3·Σ(p + q)  by clarabel (interior point; always feasible)
 //! ```
 
 use super::PlanError;
-use super::kkt::{BoundedQp, QpFail};
+use super::kkt::{BoundedQp, Orderings, QpFail};
 use super::sqp::{Element, Nlp, norm_inf};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -84,6 +86,7 @@ fn newton_step(
     let dlo: Vec<f64> = (0..n).map(|i| lo[i] - z[i]).collect();
     let dhi: Vec<f64> = (0..n).map(|i| hi[i] - z[i]).collect();
     let mut delta = DELTA;
+    let mut orderings = Orderings::default();
     loop {
         let r = *rho;
         let p: Vec<_> = h
@@ -93,8 +96,14 @@ fn newton_step(
             .chain((0..n).map(|i| (i, i, delta)))
             .collect();
         let qp = BoundedQp { p: &p, jac, g, c, lo: &dlo, hi: &dhi };
-        match qp.solve() {
-            Ok((d, lam)) => return Some((d, lam, 0.0)),
+        match qp.solve_cached(&mut orderings) {
+            Ok((d, mut lam)) => {
+                // the QP's λ holds the augmented term ρ·J·d (= −ρc): remove it for ∇²L
+                for (l, row) in lam.iter_mut().zip(jac) {
+                    *l += r * row.iter().map(|&(j, v)| v * d[j]).sum::<f64>();
+                }
+                return Some((d, lam, 0.0));
+            }
             Err(QpFail::Inertia) if *rho < RHO_MAX => *rho = (*rho * 10.0).min(RHO_MAX),
             Err(QpFail::Inertia) if delta < DELTA_MAX => delta *= 10.0,
             Err(_) => return None,

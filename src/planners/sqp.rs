@@ -10,7 +10,8 @@
 //!         the step is the exact SQP step), ρ raised until the KKT inertia is right (then a
 //!         shift δ ≤ 1e-2); where none is, each element is made PSD by clipping its eigenvalues
 //! search: backtracking with a filter on (‖c‖₁, f) (Wächter & Biegler 2005; Armijo on f once nearly
-//!         feasible), and a second-order correction when the full step is rejected (Maratos effect)
+//!         feasible), and when the full step is rejected a second-order correction (Maratos effect),
+//!         then a pure feasibility step ∇c·d̂ = −c (ends stalls at tiny α near the solution)
 //! stop:   ‖c‖∞ ≤ tol and |∇fᵀd| ≤ tol·(1 + |f|)  (the predicted decrease of the QP step)
 //! ```
 //! Variables with `lo = hi` are fixed (an equality row in the QP). Why our own SQP on clarabel
@@ -206,6 +207,13 @@ impl Search<'_> {
                     let soc = self.eval(&t.z, &dhat, 1.0);
                     if let Some(f_type) = self.accept(pt, &soc, 1.0, filter) {
                         return Ok((soc, 1.0, f_type));
+                    }
+                }
+                // then a pure feasibility step from z: ∇c(z)·d̂ = −c(z), the shortest in the QP metric
+                if let Ok((dfeas, _, _)) = qp_step(self.nlp, &pt.z, &pt.c, &g0, self.lambda, rho, self.it) {
+                    let t = self.eval(&pt.z, &dfeas, 1.0);
+                    if let Some(f_type) = self.accept(pt, &t, 1.0, filter) {
+                        return Ok((t, 1.0, f_type));
                     }
                 }
             }
