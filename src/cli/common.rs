@@ -43,6 +43,39 @@ pub fn open_motor(
     Ok(Box::new(sim.with_state(x0.unwrap_or(profile.sim.x0))))
 }
 
+/// `--record FILE.rrd`, `--rerun-connect ADDR`, `--csv FILE` and `--no-rrd-footer`, shared by
+/// every command that records a session (run, script, console).
+#[derive(Debug, Clone, Default, Args)]
+pub struct RecordArgs {
+    /// Write a Rerun recording.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub record: Option<PathBuf>,
+    /// Stream the recording live to a Rerun viewer (HOST:PORT or rerun+http://HOST:PORT/proxy).
+    #[arg(long, value_name = "ADDR")]
+    pub rerun_connect: Option<String>,
+    /// Write every sample as CSV (reference `data_measured.csv` columns first).
+    #[arg(long, value_name = "FILE.csv")]
+    pub csv: Option<PathBuf>,
+    /// Leave out the .rrd footer (default for sessions over 600 s: its index grows in memory;
+    /// add it later with `rerun rrd optimize`).
+    #[arg(long)]
+    pub no_rrd_footer: bool,
+}
+
+impl RecordArgs {
+    /// The recorder's sinks for a session of at most `duration_s` (None: unbounded). The
+    /// footer is left out of sessions that may run longer than `FOOTER_MAX_SESSION_S`.
+    pub fn sinks(&self, duration_s: Option<f64>) -> crate::record::RecorderConfig {
+        let long = duration_s.is_none_or(|d| d > crate::record::FOOTER_MAX_SESSION_S);
+        crate::record::RecorderConfig {
+            rrd: self.record.clone(),
+            connect: self.rerun_connect.clone(),
+            csv: self.csv.clone(),
+            no_rrd_footer: self.no_rrd_footer || long,
+        }
+    }
+}
+
 /// Parse `THETA,OMEGA` (rad, rad/s).
 pub fn parse_state(s: &str) -> Result<State, String> {
     let bad = || format!("'{s}' is not THETA,OMEGA (two finite numbers in rad and rad/s, e.g. 0,0 or 3.1,0)");

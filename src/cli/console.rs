@@ -49,15 +49,9 @@ pub struct ConsoleArgs {
     /// Write the session summary (JSON) here on every exit path.
     #[arg(long, value_name = "FILE")]
     pub summary: Option<PathBuf>,
-    /// Record the session to a Rerun file (and `--csv`), like `pendulum run --record`.
-    #[arg(long, value_name = "FILE.rrd")]
-    pub record: Option<PathBuf>,
-    /// Record every sample as CSV (reference `data_measured.csv` columns first).
-    #[arg(long, value_name = "FILE.csv")]
-    pub csv: Option<PathBuf>,
-    /// Stream the session live to a Rerun viewer (HOST:PORT).
-    #[arg(long, value_name = "ADDR")]
-    pub rerun_connect: Option<String>,
+    /// Recording sinks (as `pendulum run`; the .rrd footer is left out, the session being unbounded).
+    #[command(flatten)]
+    pub rec: super::common::RecordArgs,
     /// The planner preset the `g` key runs (planners/*.toml).
     #[arg(long, default_value = "ilqr-swingup")]
     pub planner: String,
@@ -102,7 +96,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     for s in skipped {
         state.log_line(s);
     }
-    state.recording = a.record.as_ref().or(a.csv.as_ref()).map(|p| (p.display().to_string(), 0));
+    state.recording = a.rec.record.as_ref().or(a.rec.csv.as_ref()).map(|p| (p.display().to_string(), 0));
     let exit = run_ui(&mut state, &handle, &events, &latch, &profile);
     finish(handle, exit, a, recorder)
 }
@@ -116,12 +110,7 @@ fn start_recorder(
     profile: &Profile,
     controller: &str,
 ) -> Result<Option<RecorderThread>, CliError> {
-    let sinks = crate::record::RecorderConfig {
-        rrd: a.record.clone(),
-        connect: a.rerun_connect.clone(),
-        csv: a.csv.clone(),
-        no_rrd_footer: false,
-    };
+    let sinks = a.rec.sinks(None);
     if sinks.is_empty() {
         return Ok(None);
     }

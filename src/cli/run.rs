@@ -11,13 +11,11 @@
 //! leaves readable files. A fast run uses a credit clock, so the recorder never drops.
 
 use super::CliError;
-use super::common::{ProfileArgs, open_motor, parse_seconds, parse_state, write_json};
+use super::common::{ProfileArgs, RecordArgs, open_motor, parse_seconds, parse_state, write_json};
 use crate::config::{MotorBackend, Profile};
 use crate::controllers::build_controller;
 use crate::plant::State;
-use crate::record::{
-    self, FOOTER_MAX_SESSION_S, Recorder, RecorderConfig, RecorderSummary, RecordingMeta, credit_clock,
-};
+use crate::record::{self, Recorder, RecorderSummary, RecordingMeta, credit_clock};
 use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionHandle, SessionReport};
 use clap::Args;
 use serde_json::json;
@@ -52,19 +50,9 @@ pub struct RunArgs {
     /// Write a JSON summary.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Write every sample as CSV (reference `data_measured.csv` columns first).
-    #[arg(long, value_name = "FILE.csv")]
-    pub csv: Option<PathBuf>,
-    /// Write a Rerun recording.
-    #[arg(long, value_name = "FILE.rrd")]
-    pub record: Option<PathBuf>,
-    /// Stream the recording live to a Rerun viewer (HOST:PORT or rerun+http://HOST:PORT/proxy).
-    #[arg(long, value_name = "ADDR")]
-    pub rerun_connect: Option<String>,
-    /// Leave out the .rrd footer (default for sessions over 600 s: its index grows in memory;
-    /// add it later with `rerun rrd optimize`).
-    #[arg(long)]
-    pub no_rrd_footer: bool,
+    /// Recording sinks.
+    #[command(flatten)]
+    pub rec: RecordArgs,
 }
 
 /// Recorder queue length (a full queue drops samples and counts them).
@@ -101,12 +89,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
         credits = Some(c);
     }
     let rx = builder.recorder(RECORDER_CAPACITY);
-    let sinks = RecorderConfig {
-        rrd: a.record.clone(),
-        connect: a.rerun_connect.clone(),
-        csv: a.csv.clone(),
-        no_rrd_footer: a.no_rrd_footer || a.duration > FOOTER_MAX_SESSION_S,
-    };
+    let sinks = a.rec.sinks(Some(a.duration));
     let meta = RecordingMeta::new(&profile, &a.controller)
         .with("backend", if on_hardware { "can" } else { "sim" })
         .with("command", std::env::args().collect::<Vec<_>>().join(" "));

@@ -7,7 +7,6 @@
 use super::CliError;
 use super::common::write_json;
 use crate::config::scenario::{Mode, Scenario};
-use crate::record::{FOOTER_MAX_SESSION_S, RecorderConfig};
 use crate::script::{ScriptError, ScriptOptions, ScriptOutcome, junit::junit_xml, run_scenario};
 use clap::Args;
 use serde_json::json;
@@ -21,15 +20,9 @@ use std::sync::atomic::AtomicUsize;
 pub struct ScriptArgs {
     /// The scenario (TOML).
     pub file: PathBuf,
-    /// Write a Rerun recording.
-    #[arg(long, value_name = "FILE.rrd")]
-    pub record: Option<PathBuf>,
-    /// Stream the recording to a Rerun viewer (HOST:PORT or rerun+http://HOST:PORT/proxy).
-    #[arg(long, value_name = "ADDR")]
-    pub rerun_connect: Option<String>,
-    /// Write every sample as CSV.
-    #[arg(long, value_name = "FILE.csv")]
-    pub csv: Option<PathBuf>,
+    /// Recording sinks.
+    #[command(flatten)]
+    pub rec: super::common::RecordArgs,
     /// Write the outcome as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -39,9 +32,6 @@ pub struct ScriptArgs {
     /// Use the simulated motor even if the profile's backend is "can".
     #[arg(long)]
     pub sim: bool,
-    /// Leave out the .rrd footer (default when max_duration_s is over 600 s).
-    #[arg(long)]
-    pub no_rrd_footer: bool,
 }
 
 /// Run `pendulum script`.
@@ -51,16 +41,7 @@ pub fn run(a: &ScriptArgs) -> Result<ExitCode, CliError> {
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
         signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
     }
-    let opts = ScriptOptions {
-        recorder: RecorderConfig {
-            rrd: a.record.clone(),
-            connect: a.rerun_connect.clone(),
-            csv: a.csv.clone(),
-            no_rrd_footer: a.no_rrd_footer || sc.max_duration_s > FOOTER_MAX_SESSION_S,
-        },
-        sim: a.sim,
-        signal: Some(signal),
-    };
+    let opts = ScriptOptions { recorder: a.rec.sinks(Some(sc.max_duration_s)), sim: a.sim, signal: Some(signal) };
     let out = run_scenario(&sc, &opts).map_err(|e| match e {
         ScriptError::Input(m) => CliError::Input(m),
         ScriptError::Failed(m) => CliError::Failed(m),
