@@ -7,6 +7,7 @@
 //! leaderboards and plots ([`analysis`]) and the command-line front end ([`cli`]).
 //! See `docs/ARCHITECTURE.md` for the data flow.
 
+pub mod actuator;
 pub mod analysis;
 pub mod app;
 pub mod cli;

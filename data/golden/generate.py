@@ -3,8 +3,8 @@
 This is a line-by-line transcription (numpy, float64) of
 `simple_pendulum/model/pendulum_plant.py` (forward_dynamics, rhs),
 `simple_pendulum/simulation/simulation.py` (Simulator.step/simulate, euler and runge_kutta)
-and `controllers/gravity_compensation/gravity_compensation.py`, as specified in
-shared/spec/reference-toolkit.md §1–§4.3 (BSD-3, DFKI RIC Underactuated Lab).
+and `controllers/gravity_compensation/gravity_compensation.py`, as described in docs/reference.md
+(#plant, #simulator, #gravity-compensation; BSD-3, DFKI RIC Underactuated Lab).
 Run with numpy 1.26:  python generate.py   (writes the CSV files next to this script).
 """
 import math

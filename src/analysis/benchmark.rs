@@ -1,4 +1,4 @@
-//! The controller benchmark: the reference's eight criteria (spec §8.1), seeded, in parallel.
+//! The controller benchmark: the reference's eight criteria (`docs/reference.md#criteria`), seeded, in parallel.
 //!
 //! | key | definition (reference `benchmarker.benchmark`) |
 //! |---|---|

@@ -1,4 +1,4 @@
-//! One run of each benchmark check (reference `SP/analysis/benchmark.py`, spec §8.1).
+//! One run of each benchmark check (reference `SP/analysis/benchmark.py`, `docs/reference.md#criteria`).
 //!
 //! Every run starts with `controller.reset(x0)` (the reference's `init(x0)`; the goal [π, 0]
 //! is set once when the controller is built), integrates the plant with RK4 (the reference

@@ -1,4 +1,4 @@
-//! The reference's two leaderboards (spec §8.2, `SP/analysis/leaderboard.py`,
+//! The reference's two leaderboards (`docs/reference.md#leaderboards`, `SP/analysis/leaderboard.py`,
 //! `leaderboard/simulation/`, `leaderboard/robustness/`).
 //!
 //! **Simulation leaderboard.** One 10 s swing-up per controller on the leaderboard plant

@@ -1,4 +1,4 @@
-//! Analysis: the controller benchmark, the leaderboards and the plots (spec §8).
+//! Analysis: the controller benchmark, the leaderboards and the plots (`docs/reference.md#benchmark`, `#leaderboards`).
 //!
 //! * [`criteria`] — one run of each benchmark check, the goal test, touch vs stay.
 //! * [`benchmark`] — the eight criteria over many seeded runs, in parallel.

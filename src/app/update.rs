@@ -202,6 +202,7 @@ pub fn describe(e: &SessionEvent) -> String {
         EventKind::MotorEnabled => "motor enabled".into(),
         EventKind::MotorDisabled => "motor disabled".into(),
         EventKind::MotorCallFailed(m) => format!("motor call failed: {m}"),
+        EventKind::ThermalWarning(rms) => format!("WARNING: RMS torque {rms:.2} N·m nears the thermal limit"),
     };
     format!("{:7.2} s  {what}", e.time_s)
 }

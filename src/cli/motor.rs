@@ -2,11 +2,12 @@
 //!
 //! `encode` prints the 8 command bytes exactly as the driver puts them on the wire (the
 //! variant's axis direction applied, values clamped to its ranges, with a note on stderr
-//! when something was clamped); `decode` prints position, velocity and torque (and
+//! when something was clamped, the torque rounded towards zero so the motor never decodes
+//! more than asked; `--reference` prints the reference driver's bit-exact truncation); `decode` prints position, velocity and torque (and
 //! temperature and error code for 8-byte replies) as the driver reads them.
 
 use super::CliError;
-use crate::hardware::protocol::{MotorCommand, encode_command};
+use crate::hardware::protocol::{MotorCommand, encode_command, encode_command_bounded};
 use crate::hardware::{MotorSpec, decode_reply};
 use clap::{Args, Subcommand};
 use serde_json::json;
@@ -39,6 +40,10 @@ pub enum MotorAction {
         /// Motor variant (a file stem in hardware/motors/).
         #[arg(long, default_value = "ak80-6-v1p1")]
         motor: String,
+        /// The reference driver's bytes (truncation in code space, which can decode one LSB
+        /// above the requested torque) instead of the driver's bounded rounding.
+        #[arg(long)]
+        reference: bool,
     },
     /// Decode a 6- or 8-byte reply given in hex ("01 85 20 80 07 FF", "018520 8007ff", "01:85:…").
     Decode {
@@ -81,7 +86,7 @@ pub fn parse_hex(parts: &[String]) -> Result<Vec<u8>, CliError> {
 /// Run `pendulum motor`.
 pub fn run(a: &MotorArgs) -> Result<ExitCode, CliError> {
     match &a.action {
-        MotorAction::Encode { p, v, kp, kd, tau, motor } => {
+        MotorAction::Encode { p, v, kp, kd, tau, motor, reference } => {
             let s = spec(motor)?;
             for (name, x) in [("P", p), ("V", v), ("KP", kp), ("KD", kd), ("TAU", tau)] {
                 if !x.is_finite() {
@@ -99,8 +104,8 @@ pub fn run(a: &MotorArgs) -> Result<ExitCode, CliError> {
                     eprintln!("note: {name} = {x} is outside 0…{max} of {} and is clamped", s.name);
                 }
             }
-            let bytes =
-                encode_command(&MotorCommand { pos_rad: *p, vel_rad_s: *v, kp: *kp, kd: *kd, torque_nm: *tau }, s);
+            let cmd = MotorCommand { pos_rad: *p, vel_rad_s: *v, kp: *kp, kd: *kd, torque_nm: *tau };
+            let bytes = if *reference { encode_command(&cmd, s) } else { encode_command_bounded(&cmd, s) };
             println!("{}", bytes.iter().map(|b| format!("{b:02X}")).collect::<Vec<_>>().join(" "));
         }
         MotorAction::Decode { hex, motor, json } => {

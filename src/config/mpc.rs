@@ -1,5 +1,5 @@
 //! The `[ilqr]` table of an `ilqr_mpc` controller preset (keys in `docs/planners.md`; every
-//! key optional, defaults = the reference benchmark's MPC, spec §4.9 and measured-baselines).
+//! key optional, defaults = the reference benchmark's MPC, `docs/reference.md#benchmark-setup`).
 
 use super::check::{Locator, integer, invalid, number};
 use super::error::ConfigError;

@@ -6,6 +6,7 @@ use super::error::ConfigError;
 use super::overrides::Override;
 use super::raw::{Field, RawProfile};
 use super::source::SourceText;
+use crate::actuator::TorqueEnvelope;
 use crate::hardware::motors::MotorSpec;
 use crate::plant::{PendulumParams, State};
 use crate::sim::Integrator;
@@ -79,7 +80,15 @@ pub struct SafetyLimits {
     pub stop_damping_kd: f64,
     /// Duration of the damping stop, s.
     pub stop_damping_s: f64,
+    /// Trip when the RMS torque over `rms_window_s` exceeds this (the motor's continuous
+    /// rating by default), N·m; a warning from [`RMS_WARNING_SHARE`] of it.
+    pub rms_torque_limit_nm: f64,
+    /// Window of the RMS (thermal) torque estimate, s.
+    pub rms_window_s: f64,
 }
+
+/// The share of `rms_torque_limit_nm` above which the thermal estimate warns.
+pub const RMS_WARNING_SHARE: f64 = 0.9;
 
 /// `[sim]`: the simulated motor.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -197,20 +206,59 @@ impl Profile {
     pub fn motor_spec(&self) -> Option<&'static MotorSpec> {
         MotorSpec::by_name(&self.motor.model)
     }
+
+    /// The figures of the torque bound (`crate::actuator::bound`) for this profile: its torque
+    /// limit, pendulum, period, reply timeout and the variant's quantisation.
+    pub fn torque_envelope(&self) -> TorqueEnvelope {
+        // A validated profile always names a shipped variant; the fallback only avoids a panic.
+        let spec = self.motor_spec().unwrap_or(&MotorSpec::all()[0]);
+        envelope(&self.pendulum, &self.loop_, &self.safety, &self.sim, &self.motor, spec)
+    }
+}
+
+fn envelope(
+    p: &PendulumParams,
+    loop_: &LoopConfig,
+    safety: &SafetyLimits,
+    sim: &SimMotorConfig,
+    motor: &MotorConfig,
+    spec: &MotorSpec,
+) -> TorqueEnvelope {
+    TorqueEnvelope {
+        limit_nm: p.torque_limit_nm,
+        mgl_nm: p.mgl(),
+        inertia_kgm2: p.inertia_kgm2,
+        damping_nms: p.damping_nms,
+        coulomb_nm: p.coulomb_nm,
+        period_s: loop_.period_s(),
+        delay_periods: if motor.backend == MotorBackend::Sim { sim.reply_delay_ticks } else { 0 },
+        reply_timeout_s: safety.reply_timeout_s,
+        pos_lsb_rad: spec.pos_lsb_rad(),
+        vel_lsb_rad_s: spec.vel_lsb_rad_s(),
+        torque_lsb_nm: spec.torque_lsb_nm(),
+        vel_range_rad_s: spec.v_max_rad_s,
+        kp_lsb: spec.kp_max / 4095.0,
+        kd_lsb: spec.kd_max / 4095.0,
+    }
 }
 
 fn validate(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<Profile, ConfigError> {
     let motor_spec = validate_model(ctx, raw)?;
     let (pendulum, inertia_given_kgm2) = validate_pendulum(ctx, raw, motor_spec)?;
+    let motor = validate_motor(ctx, raw, motor_spec)?;
+    let loop_ = validate_loop(ctx, raw, motor_spec)?;
+    let safety = validate_safety(ctx, raw, motor_spec)?;
+    let sim = validate_sim(ctx, raw)?;
+    validate_gains(ctx, raw, &envelope(&pendulum, &loop_, &safety, &sim, &motor, motor_spec), &motor, &safety)?;
     Ok(Profile {
         name: raw.name.as_ref().map_or_else(|| "unnamed".to_string(), |n| n.get_ref().clone()),
         description: raw.description.as_ref().map_or_else(String::new, |d| d.get_ref().clone()),
         pendulum,
         inertia_given_kgm2,
-        motor: validate_motor(ctx, raw, motor_spec)?,
-        loop_: validate_loop(ctx, raw, motor_spec)?,
-        safety: validate_safety(ctx, raw, motor_spec)?,
-        sim: validate_sim(ctx, raw)?,
+        motor,
+        loop_,
+        safety,
+        sim,
         recording: RecordingConfig {
             directory: raw.recording.directory.as_ref().map_or_else(|| "recordings".into(), |d| d.get_ref().into()),
         },
@@ -247,12 +295,13 @@ fn validate_pendulum(
     let gravity = num("gravity_m_s2", &p.gravity_m_s2, (0.0, OPEN), (100.0, CLOSED), "m/s²")?;
     let limit_field = required(ctx, "pendulum.torque_limit_nm", &p.torque_limit_nm, "N·m")?;
     let limit = number(ctx, "pendulum.torque_limit_nm", limit_field, (0.0, OPEN), (f64::MAX, CLOSED), "N·m")?;
-    if limit > spec.t_max_nm {
+    if limit > spec.peak_torque_nm {
+        let peak = spec.peak_torque_nm;
         return Err(invalid(
             ctx,
             "pendulum.torque_limit_nm",
             limit_field,
-            format!("is above the {} peak of {} N·m (accepted: 0 < x ≤ {})", spec.name, spec.t_max_nm, spec.t_max_nm),
+            format!("is above the {} peak of {peak} N·m (accepted: 0 < x ≤ {peak})", spec.name),
         ));
     }
     let inertia = match &p.inertia_kgm2 {
@@ -315,6 +364,32 @@ fn validate_loop(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<Lo
     Ok(LoopConfig { rate_hz, realtime: raw.loop_.realtime.as_ref().is_none_or(|f| *f.get_ref()) })
 }
 
+/// The firmware PD gains the runtime may send (`motor.kp`/`motor.kd`, and the stop's kd) must
+/// be boundable inside the envelope (`crate::actuator::bound`), or the profile is refused.
+fn validate_gains(
+    ctx: &Ctx<'_>,
+    raw: &RawProfile,
+    env: &TorqueEnvelope,
+    motor: &MotorConfig,
+    safety: &SafetyLimits,
+) -> Result<(), ConfigError> {
+    let v_max = safety.max_velocity_rad_s;
+    if let Err(e) = env.check_gains(motor.kp, motor.kd, v_max) {
+        let (field, f) = match (&raw.motor.kp, &raw.motor.kd) {
+            (Some(f), _) if motor.kp > 0.0 => ("motor.kp", f),
+            (_, Some(f)) => ("motor.kd", f),
+            (Some(f), None) => ("motor.kp", f),
+            // Neither given: both are 0, which always passes.
+            (None, None) => return Ok(()),
+        };
+        return Err(invalid(ctx, field, f, e.to_string()));
+    }
+    if let (Err(e), Some(f)) = (env.check_gains(0.0, safety.stop_damping_kd, v_max), &raw.safety.stop_damping_kd) {
+        return Err(invalid(ctx, "safety.stop_damping_kd", f, e.to_string()));
+    }
+    Ok(())
+}
+
 fn validate_safety(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<SafetyLimits, ConfigError> {
     let s = &raw.safety;
     let num = |field: &str, f: &Option<Field<f64>>, default: f64, lo: (f64, bool), hi: f64, unit: &str| {
@@ -345,6 +420,15 @@ fn validate_safety(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<
         max_overruns: int("max_overruns", &s.max_overruns, 20, 100_000)? as u32,
         stop_damping_kd: num("stop_damping_kd", &s.stop_damping_kd, 0.5, (0.0, CLOSED), spec.kd_max, "N·m·s/rad")?,
         stop_damping_s: num("stop_damping_s", &s.stop_damping_s, 1.0, (0.0, CLOSED), 10.0, "s")?,
+        rms_torque_limit_nm: num(
+            "rms_torque_limit_nm",
+            &s.rms_torque_limit_nm,
+            spec.rated_torque_nm.unwrap_or(spec.peak_torque_nm),
+            (0.0, OPEN),
+            spec.rated_torque_nm.unwrap_or(spec.peak_torque_nm),
+            "N·m",
+        )?,
+        rms_window_s: num("rms_window_s", &s.rms_window_s, 30.0, (0.1, CLOSED), 3600.0, "s")?,
     })
 }
 

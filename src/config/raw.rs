@@ -92,6 +92,10 @@ raw_section!(
         stop_damping_kd: f64,
         /// s of the damping stop
         stop_damping_s: f64,
+        /// N·m, RMS torque over the thermal window that trips (default: the motor's rated torque)
+        rms_torque_limit_nm: f64,
+        /// s, window of the RMS torque estimate
+        rms_window_s: f64,
     }
 );
 

@@ -1,5 +1,5 @@
-//! A generic combined controller (reference `CombinedController`, §4.7): controller A acts
-//! until a condition holds, then B; optionally back to A when another condition holds.
+//! A generic combined controller (reference `CombinedController`, `docs/reference.md#combined-controller`):
+//! controller A acts until a condition holds, then B; optionally back to A when another condition holds.
 //! Switching rules are data ([`Condition`]), chosen in the preset file.
 //!
 //! ```text

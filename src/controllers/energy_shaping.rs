@@ -1,4 +1,5 @@
-//! Energy-shaping swing-up (reference `EnergyShapingController`, spec §4.5; Åström & Furuta 2000).
+//! Energy-shaping swing-up (reference `EnergyShapingController`, `docs/reference.md#energy-shaping`;
+//! Åström & Furuta 2000).
 //!
 //! ```text
 //! E(θ, θ̇) = ½·m·(l·θ̇)² + m·g·l·(1 − cos θ),   E_des = E(goal) = 2·m·g·l for [π, 0]

@@ -1,4 +1,5 @@
-//! Energy shaping with LQR stabilisation (reference `EnergyShapingAndLQRController`, §4.6).
+//! Energy shaping with LQR stabilisation (reference `EnergyShapingAndLQRController`,
+//! `docs/reference.md#energy-shaping-and-lqr`).
 //!
 //! ```text
 //! u = LQR(θ, θ̇)             (None iff |−K·δ + sign(θ̇)·F_c| > τmax, or δᵀSδ > ρ)

@@ -1,4 +1,4 @@
-//! Gravity compensation (reference `GravityCompController`, spec §4.3):
+//! Gravity compensation (reference `GravityCompController`, `docs/reference.md#gravity-compensation`):
 //! `τ = m·g·l·sin θ` — the pendulum feels weightless and stays where it is released
 //! (up to friction). Like the reference, it outputs desired position and velocity 0 (not
 //! "absent"), so motor-side kp/kd from the profile apply on hardware (0 in shipped profiles).

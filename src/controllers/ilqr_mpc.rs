@@ -1,4 +1,4 @@
-//! iLQR model-predictive control (reference `iLQRMPCController`, spec §4.9).
+//! iLQR model-predictive control (reference `iLQRMPCController`, `docs/reference.md#ilqr-mpc`).
 //!
 //! ```text
 //! reset(x0):  u ← iLQR from x0 with `warmup_iter` iterations (the reference: 500, regulariser 100)

@@ -1,4 +1,4 @@
-//! Infinite-horizon LQR around a goal (reference `LQRController`, spec §4.4).
+//! Infinite-horizon LQR around a goal (reference `LQRController`, `docs/reference.md#lqr`).
 //!
 //! ```text
 //! A = [[0, 1], [−m·g·l·cos θ_g / I, −b/I]],  B = [0, 1/I]ᵀ,  (K, S) = CARE(A, B, Q, R)

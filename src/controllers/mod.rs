@@ -1,4 +1,4 @@
-//! Controllers: the [`Controller`] trait and one law per file (spec §4).
+//! Controllers: the [`Controller`] trait and one law per file (`docs/reference.md#controllers`).
 //!
 //! | kind | file | law |
 //! |---|---|---|

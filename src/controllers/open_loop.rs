@@ -1,4 +1,4 @@
-//! Open-loop playback (reference `OpenLoopController`, spec §4.1).
+//! Open-loop playback (reference `OpenLoopController`, `docs/reference.md#open-loop`).
 //!
 //! ```text
 //! while the trajectory lasts:  (pos, vel, τ) = desired point   (motor-side PD may act)

@@ -1,4 +1,4 @@
-//! Open loop with LQR stabilisation (reference `OpenLoopAndLQRController`, §4.1):
+//! Open loop with LQR stabilisation (reference `OpenLoopAndLQRController`, `docs/reference.md#open-loop-and-lqr`):
 //! every call evaluates the LQR first; if it has an output it acts, otherwise the open-loop
 //! controller is called (its row counter advances only when it is called). Unlike the
 //! reference, `set_goal` reaches the inner LQR (the reference's is a no-op, so its LQR has

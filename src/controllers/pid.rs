@@ -1,4 +1,4 @@
-//! PID tracking of a trajectory with optional feed-forward (reference `PIDController`, §4.2).
+//! PID tracking of a trajectory with optional feed-forward (reference `PIDController`, `docs/reference.md#pid`).
 //!
 //! ```text
 //! while the trajectory lasts: (θ_d, θ̇_d) = desired point, ff = τ_d if feed_forward else 0

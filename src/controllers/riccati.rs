@@ -155,7 +155,7 @@ mod tests {
 
     #[test]
     fn gain_matches_the_closed_form() {
-        // spec §4.4: K₁ = mgl + sqrt((mgl)² + q1/r), independent of I
+        // `docs/reference.md#lqr`: K₁ = mgl + sqrt((mgl)² + q1/r), independent of I
         for (m, l, b, i, q1, q2, r) in [
             (0.57288, 0.5, 0.1, None, 10.0, 1.0, 1.0),
             (1.0, 0.5, 0.1, Some(0.139625), 10.0, 1.0, 1.0),
@@ -173,7 +173,7 @@ mod tests {
 
     #[test]
     fn matches_the_published_pendulum_gain() {
-        // rust-ecosystem.md §1.6: m 0.5, l 0.5, b 0.1, Q diag(10, 1), R 1 → K = [6.45434, 1.51975]
+        // `docs/reference.md#lqr`: m 0.5, l 0.5, b 0.1, Q diag(10, 1), R 1 → K = [6.45434, 1.51975]
         let p = PendulumParams::new(0.5, 0.5, 0.1, 0.0, 9.81, None, f64::INFINITY);
         let (A, B) = upright(&p);
         let care = solve_care(&A, &B, &Matrix2::new(10.0, 0.0, 0.0, 1.0), 1.0).unwrap();

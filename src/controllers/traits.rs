@@ -1,4 +1,4 @@
-//! The controller interface (reference `AbstractController`, spec §3).
+//! The controller interface (reference `AbstractController`, `docs/reference.md#controller-interface`).
 //!
 //! A controller maps a measurement (position, velocity, torque, time) to a desired position,
 //! desired velocity and torque. `None` for position/velocity means pure torque control (the

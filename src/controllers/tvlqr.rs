@@ -1,4 +1,4 @@
-//! Time-varying LQR along a nominal trajectory (reference `TVLQRController`, spec §4.8).
+//! Time-varying LQR along a nominal trajectory (reference `TVLQRController`, `docs/reference.md#tvlqr`).
 //!
 //! Finite-horizon Riccati equation, solved backwards along the nominal (x₀(t), u₀(t)) with the
 //! controller's model linearised at each instant (A(t), B(t)):

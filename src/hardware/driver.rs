@@ -1,13 +1,13 @@
 //! The AK80-6 driver: a [`Motor`] backend over any [`CanTransport`].
 //!
-//! Per exchange (can-protocol.md §6.3): drain stale frames, send the command, wait up to the
+//! Per exchange (against `docs/reference.md#known-pitfalls`): drain stale frames, send the command, wait up to the
 //! reply timeout for a reply whose frame id is the variant's reply id **and** whose `data[0]`
 //! is this motor's id; other frames are skipped and counted. No reply → [`HwError::NoReply`]
 //! (the runtime counts consecutive misses and trips). A non-zero error code in an 8-byte
 //! reply → [`HwError::MotorFault`]. Positions are unwrapped across the ±p_max encoding
 //! ([`MultiTurn`]).
 //!
-//! Safe sequences (the reference driver learned them the hard way, §2.4):
+//! Safe sequences (the reference drivers learned them the hard way, `docs/reference.md#known-pitfalls`):
 //! * enable: zero command (defuses a stored non-zero command), `FF…FC`, then a zero command
 //!   again (kp 0, kd 0, τ 0) whose reply seeds the multi-turn tracker. Enabling does **not**
 //!   re-zero the encoder (the reference drivers do); zeroing is [`CanMotor::set_zero`].
@@ -17,7 +17,9 @@
 
 use super::motors::MotorSpec;
 use super::multiturn::MultiTurn;
-use super::protocol::{ENTER_MOTOR_MODE, EXIT_MOTOR_MODE, MotorCommand, SET_ZERO, ZERO_COMMAND, encode_command};
+use super::protocol::{
+    ENTER_MOTOR_MODE, EXIT_MOTOR_MODE, MotorCommand, SET_ZERO, ZERO_COMMAND, encode_command_bounded,
+};
 use super::reply::{MotorReply, decode_reply};
 use super::transport::{CanTransport, Frame};
 use crate::runtime::motor::{HwError, Motor, MotorState};
@@ -153,7 +155,7 @@ impl<T: CanTransport> Motor for CanMotor<T> {
             return Err(HwError::NotEnabled);
         }
         let sent = Instant::now();
-        let r = self.transact(&encode_command(cmd, &self.spec), self.reply_timeout)?;
+        let r = self.transact(&encode_command_bounded(cmd, &self.spec), self.reply_timeout)?;
         self.stats.exchanges += 1;
         self.state_of(&r, sent)
     }

@@ -1,13 +1,13 @@
 //! Motor hardware: the MIT mini-cheetah CAN protocol and the supported motor variants.
 //!
 //! * [`motors`]: [`MotorSpec`], one per firmware variant, loaded from `hardware/motors/*.toml`
-//!   (compiled in), with the bus-rate limit of §5.
+//!   (compiled in), with the bus-rate limit of `docs/reference.md#bus-limits`.
 //! * [`protocol`]: float ↔ fixed-point codec, command frames, special frames, errors.
 //! * [`reply`]: reply decoding (6 or 8 bytes), the emulator-side encoder, fault codes.
 //! * [`multiturn`]: unwrapping of the 16-bit position across its ±p_max wrap.
 //!
-//! Sources: `can-protocol.md` §1 (wire format, motor table), §2.5 (wrap-around), §4 (test
-//! vectors, reproduced in the unit tests), §5 (bus limits); Ben Katz's motor-control firmware
+//! Sources: `docs/reference.md#can-protocol` (wire format, motor table, wrap-around, test
+//! vectors reproduced in the unit tests, bus limits); Ben Katz's motor-control firmware
 //! and the DFKI `canmotorlib` Python driver, whose f64 truncating codec is matched bit for
 //! bit. Everything here is pure: transports and the driver live elsewhere. See
 //! `docs/hardware.md`.

@@ -3,8 +3,8 @@
 //!
 //! The shipped variants live in `hardware/motors/*.toml` and are compiled into the binary with
 //! `include_str!`, so the console works from any directory. Values follow the Python driver
-//! (DFKI `canmotorlib`) column of the per-motor table in `can-protocol.md` §1.5; the bus-rate
-//! limit follows §5 (classical CAN, 11-bit IDs, worst-case bit stuffing).
+//! (DFKI `canmotorlib`) column of the motor table in `docs/reference.md#motor-variants`; the bus-rate
+//! limit follows `docs/reference.md#bus-limits` (classical CAN, 11-bit IDs, worst-case bit stuffing).
 
 use std::sync::OnceLock;
 
@@ -66,7 +66,10 @@ pub struct MotorSpec {
     pub reply_len: u8,
     /// Which CAN identifier replies arrive on.
     pub reply_id: ReplyId,
-    /// Rated (continuous) torque, N·m, where known; the peak is `t_max_nm` or below.
+    /// Peak torque the motor can deliver, N·m (at most `t_max_nm`, the encoding range). A
+    /// profile's torque limit must not exceed it, and the simulated firmware saturates at it.
+    pub peak_torque_nm: f64,
+    /// Rated (continuous) torque, N·m, where known: the thermal RMS check's default.
     #[serde(default)]
     pub rated_torque_nm: Option<f64>,
 }
@@ -98,6 +101,18 @@ pub enum SpecError {
         /// Its value.
         value: i8,
     },
+    /// A torque figure above the one that must bound it.
+    #[error("motor spec '{name}': '{field}' = {value} must not exceed '{above}'")]
+    Order {
+        /// The spec's name.
+        name: String,
+        /// The field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// The field that bounds it.
+        above: &'static str,
+    },
     /// `reply_len` is neither 6 nor 8.
     #[error("motor spec '{name}': 'reply_len' = {value} must be 6 or 8")]
     ReplyLen {
@@ -128,6 +143,7 @@ impl MotorSpec {
             ("t_max_nm", self.t_max_nm),
             ("kp_max", self.kp_max),
             ("kd_max", self.kd_max),
+            ("peak_torque_nm", self.peak_torque_nm),
         ];
         let rated = self.rated_torque_nm.map(|t| ("rated_torque_nm", t));
         for (field, value) in ranges.into_iter().chain(rated) {
@@ -136,6 +152,19 @@ impl MotorSpec {
                 let name = self.name.clone();
                 return Err(SpecError::NotPositive { name, field, value });
             }
+        }
+        if self.peak_torque_nm > self.t_max_nm {
+            let name = self.name.clone();
+            return Err(SpecError::Order {
+                name,
+                field: "peak_torque_nm",
+                value: self.peak_torque_nm,
+                above: "t_max_nm",
+            });
+        }
+        if let Some(rated) = self.rated_torque_nm.filter(|r| *r > self.peak_torque_nm) {
+            let name = self.name.clone();
+            return Err(SpecError::Order { name, field: "rated_torque_nm", value: rated, above: "peak_torque_nm" });
         }
         if !matches!(self.axis_direction, 1 | -1) {
             let name = self.name.clone();
@@ -201,8 +230,8 @@ impl MotorSpec {
         bits as f64 / CAN_BITRATE_BPS
     }
 
-    /// Bus-limited exchange rate for this motor alone on the bus, Hz (§5: 4000 Hz with 6-byte
-    /// replies, ≈3704 Hz with 8-byte replies). A hard upper bound at 100 % bus load.
+    /// Bus-limited exchange rate for this motor alone on the bus, Hz (4000 Hz with 6-byte
+    /// replies, ≈3704 Hz with 8-byte replies; `docs/reference.md#bus-limits`). A hard upper bound at 100 % bus load.
     pub fn max_exchange_rate_hz(&self) -> f64 {
         1.0 / self.exchange_time_s()
     }

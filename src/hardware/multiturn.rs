@@ -1,4 +1,4 @@
-//! Multi-turn unwrapping of the 16-bit reply position (can-protocol.md §2.5).
+//! Multi-turn unwrapping of the 16-bit reply position (`docs/reference.md#position-wrap-around`).
 //!
 //! Ben Katz firmware reports its multi-turn angle without clamping and truncates the code to
 //! 16 bits, so beyond `±p_max` the reported position wraps every 65536 LSB (25.000381 rad at

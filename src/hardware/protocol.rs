@@ -1,11 +1,11 @@
 //! MIT mini-cheetah command frames: fixed-point codec, command packing, special frames.
 //!
-//! Protocol (can-protocol.md §1.2, §1.4): the host sends an 8-byte frame on the motor's 11-bit
+//! Protocol (`docs/reference.md#command-frame`): the host sends an 8-byte frame on the motor's 11-bit
 //! CAN ID, packed MSB first as `p:16 | v:12 | kp:12 | kd:12 | t_ff:12`; the firmware computes
 //! `tau = kp*(p_des - p) + kd*(v_des - v) + t_ff`. Floats map to unsigned fields by
 //! *truncation* `trunc((x - min) * (2^bits - 1) / (max - min))` after clamping, in f64, which
 //! reproduces the DFKI Python driver (`canmotorlib`) bit for bit. Ben Katz's firmware and the
-//! C++ driver use f32 and differ by 1 LSB on a few inputs (§4.3).
+//! C++ driver use f32 and differ by 1 LSB on a few inputs (`docs/reference.md#boundary-vectors`).
 //!
 //! Everything here is pure: no I/O, no allocation. Replies are in [`super::reply`].
 
@@ -36,7 +36,8 @@ pub const ZERO_COMMAND: [u8; 8] = [0x7F, 0xFF, 0x7F, 0xF0, 0x00, 0x00, 0x07, 0xF
 const MAX_SAFE_TORQUE_CODE: u32 = 0xFFB;
 
 /// Worst-case length of a classical CAN frame with an 11-bit ID and `data_len` data bytes,
-/// including bit stuffing and the 3-bit intermission: `47 + 8n + floor((33 + 8n) / 4)` (§5).
+/// including bit stuffing and the 3-bit intermission: `47 + 8n + floor((33 + 8n) / 4)`
+/// (`docs/reference.md#bus-limits`).
 pub const fn worst_case_frame_bits(data_len: usize) -> usize {
     47 + 8 * data_len + (33 + 8 * data_len) / 4
 }
@@ -68,7 +69,7 @@ pub enum ProtocolError {
     },
 }
 
-/// One of the three special frames (§1.4).
+/// One of the three special frames (`docs/reference.md#special-frames`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SpecialFrame {
     /// `FF FF FF FF FF FF FF FC`.
@@ -103,37 +104,14 @@ impl SpecialFrame {
     }
 }
 
-/// An MIT-mode command in physical units (host frame, before the axis sign).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct MotorCommand {
-    /// Desired position, rad.
-    pub pos_rad: f64,
-    /// Desired velocity, rad/s.
-    pub vel_rad_s: f64,
-    /// Position gain, N·m/rad.
-    pub kp: f64,
-    /// Velocity gain, N·m·s/rad.
-    pub kd: f64,
-    /// Feed-forward torque, N·m.
-    pub torque_nm: f64,
-}
-
-impl MotorCommand {
-    /// All five fields zero: encodes to [`ZERO_COMMAND`].
-    pub const ZERO: Self = Self { pos_rad: 0.0, vel_rad_s: 0.0, kp: 0.0, kd: 0.0, torque_nm: 0.0 };
-
-    /// Pure feed-forward torque, no gains.
-    pub fn torque(torque_nm: f64) -> Self {
-        Self { torque_nm, ..Self::ZERO }
-    }
-}
+pub use crate::actuator::MotorCommand;
 
 /// Largest code of a `bits`-wide field (`2^bits - 1`), `bits` limited to 32.
 fn field_max(bits: u32) -> u32 {
     ((1u64 << bits.min(32)) - 1) as u32
 }
 
-/// Map `x` in `[min, max]` to a `bits`-wide code by clamping then truncating (§1.2).
+/// Map `x` in `[min, max]` to a `bits`-wide code by clamping then truncating (`docs/reference.md#scaling`).
 ///
 /// Bit-exact with the Python reference `int(((x - min) * (2^bits - 1)) / (max - min))` for
 /// in-range inputs. NaN is treated as 0.0 (then clamped), so a NaN never becomes a saturated
@@ -152,7 +130,7 @@ pub fn uint_to_float(code: u32, min: f64, max: f64, bits: u32) -> f64 {
     f64::from(code) * (max - min) / f64::from(field_max(bits)) + min
 }
 
-/// Pack the five raw fields MSB first into 8 bytes (§1.2 bit layout).
+/// Pack the five raw fields MSB first into 8 bytes (`docs/reference.md#command-frame`).
 fn pack_command(p: u32, v: u32, kp: u32, kd: u32, t: u32) -> [u8; 8] {
     let (p, v, kp, kd, t) = (p & 0xFFFF, v & 0xFFF, kp & 0xFFF, kd & 0xFFF, t & 0xFFF);
     [
@@ -178,7 +156,8 @@ fn unpack_command(d: &[u8; 8]) -> (u32, u32, u32, u32, u32) {
     (p, v, kp, kd, t)
 }
 
-/// Encode a command in the *motor* frame, without applying `axis_direction` (§4.2 table B
+/// Encode a command in the *motor* frame, without applying `axis_direction` (table B of
+/// `docs/reference.md#command-vectors`
 /// for a `+1` spec). Values outside the spec's ranges are clamped.
 ///
 /// The one deviation from the Python reference: if every other field is saturated and the
@@ -199,12 +178,39 @@ pub fn encode_raw(cmd: &MotorCommand, spec: &MotorSpec) -> [u8; 8] {
 }
 
 /// Encode a command given in the host frame: position, velocity and torque are multiplied by
-/// `axis_direction` (gains are not), then clamped and packed (§4.2 table A for the V1.1 spec).
+/// `axis_direction` (gains are not), then clamped and packed (table A of
+/// `docs/reference.md#command-vectors` for the V1.1 spec).
 pub fn encode_command(cmd: &MotorCommand, spec: &MotorSpec) -> [u8; 8] {
     let d = spec.axis();
     let motor_frame =
         MotorCommand { pos_rad: d * cmd.pos_rad, vel_rad_s: d * cmd.vel_rad_s, torque_nm: d * cmd.torque_nm, ..*cmd };
     encode_raw(&motor_frame, spec)
+}
+
+/// Encode a command for the motor the way the driver does: [`encode_command`], except that the
+/// torque field is rounded **towards zero in decoded value**, so the torque the motor decodes
+/// never exceeds the one requested in magnitude (and keeps its sign). Truncation in code space
+/// (the reference's rule) can land one LSB *above* the request once `axis_direction` is −1:
+/// +2.5 N·m on the V1.1 ranges becomes code 1620, which decodes to −2.50549 N·m. Gains are
+/// already rounded down by truncation from 0; position and velocity keep the reference rule
+/// (their error is part of the torque bound's quantisation margin).
+pub fn encode_command_bounded(cmd: &MotorCommand, spec: &MotorSpec) -> [u8; 8] {
+    let mut frame = encode_command(cmd, spec);
+    let (p, v, kp, kd, mut t) = unpack_command(&frame);
+    let d = spec.axis();
+    let want = cmd.torque_nm.clamp(-spec.t_max_nm, spec.t_max_nm);
+    let want = if want.is_nan() { 0.0 } else { want };
+    let decoded = |t: u32| d * uint_to_float(t, -spec.t_max_nm, spec.t_max_nm, 12);
+    // Step towards the code of zero torque until the decoded value is no larger than the
+    // request and on its side of zero (at most two steps: truncation errs by < 1 LSB).
+    let zero_code = float_to_uint(0.0, -spec.t_max_nm, spec.t_max_nm, 12);
+    while t != zero_code && (decoded(t).abs() > want.abs() || decoded(t) * want < 0.0) {
+        t = if t > zero_code { t - 1 } else { t + 1 };
+    }
+    if t != unpack_command(&frame).4 {
+        frame = pack_command(p, v, kp, kd, t.min(MAX_SAFE_TORQUE_CODE));
+    }
+    frame
 }
 
 /// Decode a command frame the way the motor does (for the virtual motor), returning it in the
@@ -232,12 +238,13 @@ mod tests {
         MotorSpec::by_name("ak80-6-v1p1").expect("shipped spec")
     }
 
-    /// The V1.1 ranges with `axis_direction = +1` (table B of §4.2, §4.3).
+    /// The V1.1 ranges with `axis_direction = +1` (table B of
+    /// `docs/reference.md#command-vectors`, `#boundary-vectors`).
     fn v1p1_plus() -> MotorSpec {
         MotorSpec { axis_direction: 1, ..v1p1().clone() }
     }
 
-    /// `(p, v, kp, kd, τ)` as in the spec's tables.
+    /// `(p, v, kp, kd, τ)` as in the reference vectors' tables.
     type Input = (f64, f64, f64, f64, f64);
     type Row = (Input, (u32, u32, u32, u32, u32), [u8; 8]);
 
@@ -245,8 +252,8 @@ mod tests {
         MotorCommand { pos_rad, vel_rad_s, kp, kd, torque_nm }
     }
 
-    /// §4.2 table A: AK80-6 V1.1, AXIS_DIRECTION = −1 (what the Python driver sends).
-    // The spec's input is the literal −3.14159, not π.
+    /// `docs/reference.md#command-vectors`, table A: AK80-6 V1.1, AXIS_DIRECTION = −1 (what the Python driver sends).
+    // The vectors' input is the literal −3.14159, not π.
     #[allow(clippy::approx_constant)]
     #[rustfmt::skip]
     const TABLE_A: [Row; 10] = [
@@ -262,7 +269,7 @@ mod tests {
         ((0.0, 0.0, 0.0, 0.1, 0.01), (32767, 2047, 0, 81, 2045), [0x7F, 0xFF, 0x7F, 0xF0, 0x00, 0x05, 0x17, 0xFD]),
     ];
 
-    /// §4.2 table B: same ranges, AXIS_DIRECTION = +1 (pure wire encoding).
+    /// `docs/reference.md#command-vectors`, table B: same ranges, AXIS_DIRECTION = +1 (pure wire encoding).
     #[allow(clippy::approx_constant)]
     #[rustfmt::skip]
     const TABLE_B: [Row; 10] = [
@@ -284,6 +291,30 @@ mod tests {
             assert_eq!(got, bytes, "row {i} {input:?}: {got:02X?}");
             assert_eq!(unpack_command(&got), raw, "row {i} raw");
         }
+    }
+
+    #[test]
+    fn bounded_encoding_never_decodes_above_the_request() {
+        for spec in MotorSpec::all() {
+            // The zero code (midpoint) decodes to −½ LSB: the protocol's smallest torque.
+            let zero_nm = decode_command(&ZERO_COMMAND, spec).torque_nm.abs();
+            for i in -4000..=4000 {
+                let tau = f64::from(i) * spec.t_max_nm / 4000.0;
+                let got = decode_command(&encode_command_bounded(&MotorCommand::torque(tau), spec), spec).torque_nm;
+                if got.abs() <= zero_nm + 1e-12 {
+                    continue;
+                }
+                assert!(got.abs() <= tau.abs() + 1e-12, "{} τ {tau}: decoded {got}", spec.name);
+                assert!(got * tau >= 0.0, "{} τ {tau}: sign of {got}", spec.name);
+                assert!((got - tau).abs() <= spec.torque_lsb_nm() + 1e-12, "{} τ {tau}: {got}", spec.name);
+            }
+        }
+        // The known case: +2.5 N·m on AK80-6 V1.1 (axis −1) decodes to −2.50549 N·m exactly.
+        let v = v1p1();
+        let exact = decode_command(&encode_command(&MotorCommand::torque(2.5), v), v).torque_nm;
+        assert!((exact - 2.50549).abs() < 1e-5, "{exact}");
+        let bounded = decode_command(&encode_command_bounded(&MotorCommand::torque(2.5), v), v).torque_nm;
+        assert!(bounded <= 2.5 && bounded > 2.49, "{bounded}");
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! MIT mini-cheetah reply frames: decoding (host side), encoding (emulator side), fault codes.
 //!
-//! Protocol (can-protocol.md §1.3): `data[0]` is the motor ID, then `p:16 | v:12 | τ:12` MSB
+//! Protocol (`docs/reference.md#reply-frame`): `data[0]` is the motor ID, then `p:16 | v:12 | τ:12` MSB
 //! first on the same ranges as the command (the third field is labelled "current" in every
 //! driver but is output torque in N·m). Ben Katz-style firmware (AK80-6 V1/V1.1) sends DLC 6;
 //! newer firmware (AK10-9 V1.1, V2) sends DLC 8 with `byte6 = temperature + 40 °C` and
@@ -182,7 +182,8 @@ pub fn decode_reply_from(expected_id: u8, data: &[u8], spec: &MotorSpec) -> Resu
 }
 
 /// Position code as the Ben Katz firmware packs it: truncation toward zero, no clamp, then the
-/// low 16 bits, so positions beyond `±p_max` wrap every 65536 LSB (§2.5).
+/// low 16 bits, so positions beyond `±p_max` wrap every 65536 LSB
+/// (`docs/reference.md#position-wrap-around`).
 fn wrapped_pos_code(motor_pos_rad: f64, spec: &MotorSpec) -> u16 {
     let span = 2.0 * spec.p_max_rad;
     let code = ((motor_pos_rad + spec.p_max_rad) * f64::from(u16::MAX) / span) as i64;
@@ -240,7 +241,7 @@ mod tests {
         MotorSpec::by_name("ak80-6-v1p1").expect("shipped spec")
     }
 
-    /// §4.4: reply bytes → (raw p, v, i) and the Python driver's doubles for AXIS −1.
+    /// `docs/reference.md#reply-vectors`: reply bytes → (raw p, v, i) and the Python driver's doubles for AXIS −1.
     #[allow(clippy::type_complexity)]
     #[rustfmt::skip]
     const TABLE_4_4: [(&[u8], (u16, u16, u16), (f64, f64, f64)); 8] = [
@@ -347,7 +348,7 @@ mod tests {
 
     #[test]
     fn encode_reply_matches_the_table_and_length() {
-        // The bus's own reply from issue #9 (motor 1, raw 34080/2048/2047) re-encodes exactly.
+        // The bus's own reply from bgkatz/motorcontrol issue #9 (motor 1, raw 34080/2048/2047) re-encodes exactly.
         let (bytes, _, (p, v, t)) = TABLE_4_4[4];
         let (out, len) = encode_reply(1, p, v, t, 0.0, 0, v1p1());
         assert_eq!(&out[..len], bytes);

@@ -1,5 +1,5 @@
-//! An emulator of the AK80-6 firmware (Ben Katz's mini-cheetah firmware, can-protocol.md
-//! §1.4) driving a simulated pendulum — the bench without the bench.
+//! An emulator of the AK80-6 firmware (Ben Katz's mini-cheetah firmware,
+//! `docs/reference.md#firmware-behaviour`) driving a simulated pendulum — the bench without the bench.
 //!
 //! Behaviour emulated:
 //! * every frame with the motor's id gets exactly one reply (6 or 8 bytes per the variant,
@@ -9,7 +9,9 @@
 //!   outside motor mode commands are replied to but ignored; the last command is **kept**
 //!   across exit/enter (the old firmware's dangerous habit, which the driver must defuse);
 //! * the motor law `τ = kp·(p_des − p) + kd·(v_des − v) + τ_ff`, clamped to ±t_max, integrated
-//!   with the plant (RK4, ≤ 1 ms substeps); replies are quantised by the real encoding and the
+//!   with the plant through the one firmware law of [`crate::sim::firmware`] (RK4, ≤ 1 ms
+//!   substeps, the law re-evaluated at every stage); the largest |τ| applied is kept
+//!   ([`VirtualMotor::peak_abs_torque_nm`]); replies are quantised by the real encoding and the
 //!   position wraps every 65536 counts like the firmware's;
 //! * an optional command watchdog: no frame for `timeout` in motor mode → kp, kd, τ_ff = 0;
 //! * fault injection ([`FaultPlan`]): dropped, late, corrupted or wrong-id replies, silence,
@@ -23,8 +25,9 @@ use super::motors::MotorSpec;
 use super::protocol::{MotorCommand, SpecialFrame, decode_command};
 use super::reply::encode_reply;
 use super::transport::{BusError, CanTransport, Frame};
-use crate::plant::{PendulumParams, State, StateDerivative, rhs};
+use crate::plant::{PendulumParams, State};
 use crate::sim::Integrator;
+use crate::sim::firmware::Firmware;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -63,7 +66,7 @@ pub enum Clocking {
 pub struct VirtualMotor {
     spec: MotorSpec,
     motor_id: u8,
-    plant: PendulumParams,
+    firmware: Firmware,
     x: State,
     zero_offset_rad: f64,
     motor_mode: bool,
@@ -73,17 +76,17 @@ pub struct VirtualMotor {
     held_back: Option<Frame>,
     watchdog: Option<Duration>,
     last_frame: Option<Instant>,
+    peak_abs_torque_nm: f64,
 }
 
 impl VirtualMotor {
     /// A motor of variant `spec` with CAN id `motor_id` driving `plant` from state `x0`.
-    /// The actuator saturates at the variant's ±t_max (the plant's own limit is not used).
+    /// The actuator saturates at the variant's peak torque (the plant's own limit is not used).
     pub fn new(spec: MotorSpec, motor_id: u8, plant: PendulumParams, x0: State) -> Self {
-        let plant = PendulumParams { torque_limit_nm: spec.t_max_nm, ..plant };
         Self {
+            firmware: Firmware::new(plant, spec.peak_torque_nm, Integrator::Rk4),
             spec,
             motor_id,
-            plant,
             x: x0,
             zero_offset_rad: 0.0,
             motor_mode: false,
@@ -93,6 +96,7 @@ impl VirtualMotor {
             held_back: None,
             watchdog: None,
             last_frame: None,
+            peak_abs_torque_nm: 0.0,
         }
     }
 
@@ -134,28 +138,23 @@ impl VirtualMotor {
         self.frames
     }
 
+    /// The largest |τ| the firmware applied at any integrator evaluation so far, N·m.
+    pub fn peak_abs_torque_nm(&self) -> f64 {
+        self.peak_abs_torque_nm
+    }
+
     /// The torque the firmware applies at state `x`.
     fn motor_torque(&self, x: &State) -> f64 {
-        if !self.motor_mode {
-            return 0.0;
-        }
-        let c = &self.cmd;
-        let p = x.theta_rad - self.zero_offset_rad;
-        let tau = c.kp * (c.pos_rad - p) + c.kd * (c.vel_rad_s - x.omega_rad_s) + c.torque_nm;
-        tau.clamp(-self.spec.t_max_nm, self.spec.t_max_nm)
+        let cmd = self.motor_mode.then_some(&self.cmd);
+        self.firmware.torque_nm(cmd, x.theta_rad - self.zero_offset_rad, x.omega_rad_s)
     }
 
     /// Advance the physics by `dt_s` (RK4, ≤ 1 ms substeps; the motor law acts inside).
     pub fn advance(&mut self, dt_s: f64) {
-        if dt_s.is_nan() || dt_s <= 0.0 {
-            return;
-        }
-        let n = (dt_s / 1e-3).ceil().max(1.0);
-        let h = dt_s / n;
-        for _ in 0..n as usize {
-            let f = |s: &State| -> StateDerivative { rhs(&self.plant, s, self.motor_torque(s)) };
-            self.x = Integrator::Rk4.step_with(f, &self.x, h);
-        }
+        let cmd = self.motor_mode.then_some(&self.cmd);
+        let a = self.firmware.advance(&self.x, cmd, self.zero_offset_rad, 0.0, dt_s, 1);
+        self.x = a.x;
+        self.peak_abs_torque_nm = self.peak_abs_torque_nm.max(a.peak_abs_torque_nm);
     }
 
     /// The reply to the current state (before a new command is applied).

@@ -1,4 +1,5 @@
-//! The reference iLQR problem functions (spec §5.1, `trajectory_optimization/ilqr/pendulum.py`):
+//! The reference iLQR problem functions (`trajectory_optimization/ilqr/pendulum.py`,
+//! `docs/reference.md#ilqr-problem`):
 //! the 2-state [θ, θ̇] and 3-state [cos θ, sin θ, θ̇] formulations, their discrete dynamics
 //! and their stage and final costs with exact gradients and Hessians.
 //!

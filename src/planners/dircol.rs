@@ -1,5 +1,6 @@
 //! Direct collocation with Hermite–Simpson defects, as Drake's `DirectCollocation` (Hargraves &
-//! Paris 1987; spec §5.3 for the reference setup), solved by the SQP method of [`super::sqp`].
+//! Paris 1987; reference setup: `docs/reference.md#direct-collocation`), solved by the SQP method of
+//! [`super::sqp`].
 //!
 //! ```text
 //! variables:  x_k = [θ_k, θ̇_k], u_k (k = 0 … N−1), one time step h (equal intervals), min_dt ≤ h ≤ max_dt

@@ -1,7 +1,7 @@
 //! Box-FDDP: feasibility-driven DDP with control bounds (Mastalli et al., "Crocoddyl: an
 //! efficient and versatile framework for multi-contact optimal control", ICRA 2020, and
 //! Mastalli et al., "A feasibility-driven approach to control-limited DDP", Autonomous Robots
-//! 2022), following Crocoddyl's `SolverFDDP` / `SolverBoxFDDP` (spec §5.4 for the problem).
+//! 2022), following Crocoddyl's `SolverFDDP` / `SolverBoxFDDP` (`docs/reference.md#fddp` for the problem).
 //!
 //! ```text
 //! problem:  min Σ_t dt·(½w_p(θ_t−θ_g)² + ½w_v(θ̇_t−θ̇_g)² + ½w_u u_t²) + ½W_p(θ_N−θ_g)² + ½W_v(θ̇_N−θ̇_g)²

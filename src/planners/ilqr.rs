@@ -1,4 +1,5 @@
-//! Iterative LQR with box-constrained controls (reference `ilqr.py` / `ilqr_sympy.py`, spec §5.2;
+//! Iterative LQR with box-constrained controls (reference `ilqr.py` / `ilqr_sympy.py`,
+//! `docs/reference.md#ilqr-solver`;
 //! the algorithm of Li & Todorov 2004 with the control bounds of Tassa et al. 2014).
 //!
 //! ```text

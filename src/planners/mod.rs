@@ -1,4 +1,4 @@
-//! Trajectory optimisation (spec §5): the [`Planner`] trait and one algorithm per file.
+//! Trajectory optimisation (`docs/reference.md#planners`): the [`Planner`] trait and one algorithm per file.
 //!
 //! | kind | file | method |
 //! |---|---|---|

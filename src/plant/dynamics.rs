@@ -1,4 +1,4 @@
-//! Forward and inverse dynamics of the reference plant (spec §1).
+//! Forward and inverse dynamics of the reference plant (`docs/reference.md#dynamics`).
 //!
 //! ```text
 //! θ̈ = (clip(τ, ±τmax) − m·g·l·sin θ − b·θ̇ − sign(θ̇)·F_c) / I      (forward, clips)

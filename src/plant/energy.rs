@@ -1,4 +1,4 @@
-//! Energies as the reference defines them (spec §1). Note: the kinetic energy uses the
+//! Energies as the reference defines them (`docs/reference.md#energies`). Note: the kinetic energy uses the
 //! point-mass inertia m·l², not `inertia_kgm2` — kept for comparability with the reference's
 //! energy-shaping controller and benchmark.
 //!

@@ -1,4 +1,4 @@
-//! Forward and inverse kinematics of the tip (spec §1): `x = l·sin θ`, `y = −l·cos θ`
+//! Forward and inverse kinematics of the tip (`docs/reference.md#kinematics`): `x = l·sin θ`, `y = −l·cos θ`
 //! (y up, origin at the axis), and `θ = atan2(x/l, y/(−l))`.
 
 use super::params::PendulumParams;

@@ -1,4 +1,4 @@
-//! Physical parameters of the pendulum (point mass on a massless rod, reference §1).
+//! Physical parameters of the pendulum (point mass on a massless rod, `docs/reference.md#parameters`).
 
 use serde::Serialize;
 
@@ -43,7 +43,8 @@ impl PendulumParams {
         }
     }
 
-    /// The setup of the reference's controller benchmark (spec §8.1, `benchmark_controller.py`):
+    /// The setup of the reference's controller benchmark (`benchmark_controller.py`,
+    /// `docs/reference.md#benchmark-setup`):
     /// m 0.57288 kg, l 0.5 m, b 0.10, F_c 0, g 9.81, I = m·l², τmax 2.5 N·m.
     pub fn reference_benchmark() -> Self {
         Self::new(0.57288, 0.5, 0.10, 0.0, 9.81, None, 2.5)

@@ -1,6 +1,7 @@
 //! The loop's settings, taken from a validated profile.
 
 use super::safety::CommandGains;
+use crate::actuator::TorqueEnvelope;
 use crate::config::{Profile, SafetyLimits};
 use crate::plant::PendulumParams;
 
@@ -16,6 +17,8 @@ pub struct SessionConfig {
     pub limits: SafetyLimits,
     /// Motor-side gains and the torque clamp.
     pub gains: CommandGains,
+    /// The torque bound every command sent is shaped by (firmware PD + feed-forward).
+    pub envelope: TorqueEnvelope,
     /// The pendulum model (for the energy in telemetry).
     pub params: PendulumParams,
     /// A reset needs |θ̇| below this, rad/s.
@@ -37,6 +40,7 @@ impl SessionConfig {
                 kd: profile.motor.kd,
                 torque_limit_nm: profile.pendulum.torque_limit_nm,
             },
+            envelope: profile.torque_envelope(),
             params: profile.pendulum,
             rest_velocity_rad_s: DEFAULT_REST_VELOCITY_RAD_S,
             max_ticks: None,

@@ -2,18 +2,21 @@
 //!
 //! ```text
 //! e-stop latch → commands (scheduled, then queued) → exchange(command computed last tick)
-//!   → overrun and limit checks → controller (Running only) → clamp → next command → sample
+//!   → overrun, limit and thermal checks → controller (Running only) or stop step
+//!   → torque bound (shape) → next command → sample
 //! ```
 //! The reply to the command sent at tick k is the state at session time k·period (the motor
 //! reports, then the command acts for one period). Outside `Running` the command is zero
 //! torque; a missed reply also yields zero torque (stale input is never acted on). A trip
-//! replaces the pending command with zero torque and starts the [`StopSequence`].
+//! replaces the pending command with zero torque and starts the [`StopSequence`]. Every
+//! command leaves through [`crate::actuator::TorqueEnvelope::shape`], against the last reply
+//! and how many periods old it is, so the firmware's PD cannot push past the limit.
 
 use super::clock::TickTiming;
 use super::config::SessionConfig;
 use super::estop::EStopLatch;
 use super::motor::{HwError, Motor, MotorState};
-use super::safety::{StopSequence, StopStep, check_reply, command_from_output};
+use super::safety::{StopSequence, StopStep, ThermalEstimate, ThermalStatus, check_reply, command_from_output};
 use super::state::{Command, EventKind, Fault, SessionEvent, SessionState};
 use super::telemetry::Telemetry;
 use crate::controllers::{ControlError, Controller, Measurement};
@@ -44,6 +47,7 @@ pub struct Runner {
     pub(super) pending: MotorCommand,
     pub(super) last_sent: Option<MotorCommand>,
     pub(super) stop: Option<StopSequence>,
+    pub(super) thermal: ThermalEstimate,
     pub(super) disable_after_exchange: bool,
     pub(super) reset_controller: bool,
     pub(super) last: MotorState,
@@ -80,6 +84,7 @@ impl Runner {
             pending: MotorCommand::ZERO,
             last_sent: None,
             stop: None,
+            thermal: ThermalEstimate::new(&cfg.limits, cfg.period_s),
             disable_after_exchange: false,
             reset_controller: false,
             last: MotorState::default(),
@@ -124,7 +129,9 @@ impl Runner {
         if let Some(f) = reply.filter(|_| self.motor_enabled).and_then(|m| check_reply(&self.cfg.limits, &m)) {
             self.trip(f);
         }
-        self.pending = self.next_command(reply.is_some());
+        self.check_thermal(reply.as_ref());
+        let next = self.next_command(reply.is_some());
+        self.pending = self.cfg.envelope.shape(&next, self.last.pos_rad, self.last.vel_rad_s, self.missed);
         let sample = self.sample(timing);
         self.tick += 1;
         Flow::Continue(sample)
@@ -173,6 +180,17 @@ impl Runner {
                 }
                 None
             }
+        }
+    }
+
+    /// The thermal estimate takes the torque the motor reports (the command when no reply).
+    fn check_thermal(&mut self, reply: Option<&MotorState>) {
+        let torque_nm = reply.map_or(self.last_sent.map_or(0.0, |c| c.torque_nm), |m| m.torque_nm);
+        match self.thermal.update(if self.motor_enabled { torque_nm } else { 0.0 }) {
+            ThermalStatus::Ok => {}
+            ThermalStatus::Warning(rms) => self.log(EventKind::ThermalWarning(rms)),
+            ThermalStatus::Trip(_) if self.motor_enabled => self.trip(Fault::Thermal),
+            ThermalStatus::Trip(_) => {}
         }
     }
 

@@ -7,6 +7,11 @@
 //!   clamped to the profile's torque limit.
 //! * After a trip: one zero command (kp = kd = τ = 0), then `stop_damping_s` of damping
 //!   (kp 0, kd = `stop_damping_kd`, desired velocity 0, τ 0), then disable.
+//! * Every command sent — the controller's and the stop's — is then shaped by the torque
+//!   bound (`crate::actuator::bound`), so feed-forward plus the firmware's PD stays within the
+//!   limit over the whole period; at speed the damped stop brakes at the limit, not at kd·|v|.
+//! * A first-order thermal estimate of the RMS torque ([`ThermalEstimate`]) warns at 90 % of
+//!   `rms_torque_limit_nm` and trips above it.
 
 use super::motor::MotorState;
 use super::state::Fault;
@@ -52,6 +57,61 @@ pub fn command_from_output(out: &Output, g: &CommandGains) -> Result<MotorComman
     let (vel_rad_s, kd) = out.vel_rad_s.map_or((0.0, 0.0), |v| (v, g.kd));
     let torque_nm = out.torque_nm.unwrap_or(0.0).clamp(-g.torque_limit_nm, g.torque_limit_nm);
     Ok(MotorCommand { pos_rad, vel_rad_s, kp, kd, torque_nm })
+}
+
+/// First-order thermal estimate of the RMS torque: the mean square follows τ² with the time
+/// constant `rms_window_s` (`m ← m + (τ² − m)·dt/window`), as a winding's temperature rise
+/// follows its I²R losses. Allocation-free, one multiply-add per tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThermalEstimate {
+    mean_square_nm2: f64,
+    alpha: f64,
+    limit_nm: f64,
+    warned: bool,
+}
+
+/// What the thermal estimate says after a sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ThermalStatus {
+    /// Below the warning share.
+    Ok,
+    /// It just crossed the warning share (reported once until it falls back below 80 %).
+    Warning(f64),
+    /// Above the limit.
+    Trip(f64),
+}
+
+impl ThermalEstimate {
+    /// An estimate for `limits` at `period_s`.
+    pub fn new(limits: &SafetyLimits, period_s: f64) -> Self {
+        Self {
+            mean_square_nm2: 0.0,
+            alpha: (period_s / limits.rms_window_s).min(1.0),
+            limit_nm: limits.rms_torque_limit_nm,
+            warned: false,
+        }
+    }
+    /// The RMS torque estimate, N·m.
+    pub fn rms_nm(&self) -> f64 {
+        self.mean_square_nm2.sqrt()
+    }
+    /// Feed one period's applied torque.
+    pub fn update(&mut self, torque_nm: f64) -> ThermalStatus {
+        let t2 = if torque_nm.is_finite() { torque_nm * torque_nm } else { self.limit_nm * self.limit_nm * 4.0 };
+        self.mean_square_nm2 += (t2 - self.mean_square_nm2) * self.alpha;
+        let rms = self.rms_nm();
+        if rms > self.limit_nm {
+            return ThermalStatus::Trip(rms);
+        }
+        if rms < 0.8 * self.limit_nm {
+            self.warned = false;
+        }
+        if !self.warned && rms >= crate::config::profile::RMS_WARNING_SHARE * self.limit_nm {
+            self.warned = true;
+            return ThermalStatus::Warning(rms);
+        }
+        ThermalStatus::Ok
+    }
 }
 
 /// What the stop sequence wants this tick.
@@ -107,6 +167,8 @@ mod tests {
             max_overruns: 2,
             stop_damping_kd: 0.5,
             stop_damping_s: 0.02,
+            rms_torque_limit_nm: 2.0,
+            rms_window_s: 1.0,
         }
     }
 
@@ -135,6 +197,33 @@ mod tests {
         assert_eq!(command_from_output(&Output::torque(f64::NAN), &g), Err(Fault::ControllerNonFinite));
         let inf = Output { vel_rad_s: Some(f64::INFINITY), ..Output::NONE };
         assert_eq!(command_from_output(&inf, &g), Err(Fault::ControllerNonFinite));
+    }
+
+    #[test]
+    fn thermal_estimate_warns_then_trips_and_recovers() {
+        let mut t = ThermalEstimate::new(&limits(), 0.01);
+        assert_eq!(t.update(1.0), ThermalStatus::Ok);
+        let mut saw_warning = None;
+        let mut tripped = None;
+        for k in 0..2000 {
+            match t.update(3.0) {
+                ThermalStatus::Warning(rms) => saw_warning = saw_warning.or(Some((k, rms))),
+                ThermalStatus::Trip(rms) => {
+                    tripped = Some((k, rms));
+                    break;
+                }
+                ThermalStatus::Ok => {}
+            }
+        }
+        let (kw, rw) = saw_warning.expect("a warning before the trip");
+        let (kt, rt) = tripped.expect("3 N·m held against a 2 N·m rating trips");
+        assert!(kw < kt && rw >= 1.8 && rt > 2.0, "{kw} {rw} {kt} {rt}");
+        // about one window (1 s = 100 ticks) of 3 N·m reaches 2 N·m RMS: −ln(1 − 4/9)·100 ≈ 59
+        assert!((50..70).contains(&kt), "{kt}");
+        for _ in 0..1000 {
+            t.update(0.0);
+        }
+        assert!(t.rms_nm() < 0.05, "{}", t.rms_nm());
     }
 
     #[test]

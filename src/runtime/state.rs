@@ -36,6 +36,8 @@ pub enum Fault {
     Signal(i32),
     /// A panic inside the loop (controller or motor code).
     Panic,
+    /// The RMS torque over the thermal window exceeded `safety.rms_torque_limit_nm`.
+    Thermal,
 }
 
 impl Fault {
@@ -52,6 +54,7 @@ impl Fault {
             Fault::MotorError(_) => "motor_error",
             Fault::Signal(_) => "signal",
             Fault::Panic => "panic",
+            Fault::Thermal => "thermal",
         }
     }
 }
@@ -177,6 +180,8 @@ pub enum EventKind {
     MotorDisabled,
     /// A motor call failed (message).
     MotorCallFailed(String),
+    /// The RMS (thermal) torque estimate passed the warning share of its limit, N·m.
+    ThermalWarning(f64),
 }
 
 /// One entry in the session event log.

@@ -1,4 +1,4 @@
-//! Explicit Euler and classic RK4 exactly as the reference simulator (spec §2).
+//! Explicit Euler and classic RK4 exactly as the reference simulator (`docs/reference.md#integrators`).
 //!
 //! The torque is held constant over the step (zero-order hold) and clipping happens inside
 //! the dynamics, i.e. at every RK4 stage:

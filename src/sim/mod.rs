@@ -1,5 +1,6 @@
-//! Integrators and the offline simulator (reference `Simulator`, spec §2).
+//! Integrators and the offline simulator (reference `Simulator`, `docs/reference.md#simulator`).
 
+pub mod firmware;
 pub mod integrator;
 pub mod motor;
 pub mod simulate;

@@ -2,20 +2,18 @@
 //!
 //! Each exchange is one loop period: the motor replies with its current state (optionally
 //! quantised like the CAN reply and delayed by `reply_delay_ticks` periods), then applies the
-//! firmware's MIT law for the period,
-//!
-//! ```text
-//! τ = clamp(kp·(p_des − p) + kd·(v_des − v) + τ_ff, ±t_max)      (re-evaluated every substep)
-//! ```
-//! with the plant's own torque limit applied inside the dynamics, integrating `substeps`
-//! steps of the profile's integrator. Outside motor mode commands are ignored (τ = 0), as
-//! the firmware does. Every command and enable/disable lands in a shared [`MotorLog`];
-//! [`SimFaults`] drop replies or report an error code from a given exchange on.
+//! firmware's MIT law for the period ([`super::firmware`]: re-evaluated at every integrator
+//! stage, substeps of at most 1 ms and at least the profile's `substeps`, clamped only at the
+//! variant's ±t_max — the plant's own torque limit is *not* applied, so a dry run shows what
+//! the motor would really do). Outside motor mode commands are ignored (τ = 0), as the
+//! firmware does. Every command and enable/disable lands in a shared [`MotorLog`], with the
+//! largest |τ| applied; [`SimFaults`] drop replies or report an error code from a given
+//! exchange on.
 
-use super::integrator::Integrator;
+use super::firmware::Firmware;
 use crate::config::Profile;
 use crate::hardware::{MotorCommand, MotorSpec, quantize_reply};
-use crate::plant::{PendulumParams, State};
+use crate::plant::State;
 use crate::runtime::{HwError, Motor, MotorState};
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, PoisonError};
@@ -36,17 +34,30 @@ pub enum MotorEvent {
     Disable,
 }
 
+#[derive(Debug, Default)]
+struct LogInner {
+    events: Vec<MotorEvent>,
+    peak_abs_torque_nm: f64,
+}
+
 /// The shared log of a simulated motor.
 #[derive(Debug, Clone, Default)]
-pub struct MotorLog(Arc<Mutex<Vec<MotorEvent>>>);
+pub struct MotorLog(Arc<Mutex<LogInner>>);
 
 impl MotorLog {
+    fn lock(&self) -> std::sync::MutexGuard<'_, LogInner> {
+        self.0.lock().unwrap_or_else(PoisonError::into_inner)
+    }
     fn push(&self, e: MotorEvent) {
-        self.0.lock().unwrap_or_else(PoisonError::into_inner).push(e);
+        self.lock().events.push(e);
     }
     /// A copy of everything so far.
     pub fn events(&self) -> Vec<MotorEvent> {
-        self.0.lock().unwrap_or_else(PoisonError::into_inner).clone()
+        self.lock().events.clone()
+    }
+    /// The largest |τ| the firmware law applied at any integrator evaluation so far, N·m.
+    pub fn peak_abs_torque_nm(&self) -> f64 {
+        self.lock().peak_abs_torque_nm
     }
     /// The commands only.
     pub fn commands(&self) -> Vec<MotorCommand> {
@@ -69,14 +80,13 @@ pub struct SimFaults {
 /// The simulated motor and pendulum.
 #[derive(Debug)]
 pub struct SimMotor {
-    plant: PendulumParams,
+    firmware: Firmware,
     spec: &'static MotorSpec,
-    integrator: Integrator,
     substeps: u32,
     period_s: f64,
     quantize: bool,
     x: State,
-    applied_torque_nm: f64,
+    cmd: MotorCommand,
     enabled: bool,
     exchanges: u64,
     delayed: VecDeque<MotorState>,
@@ -94,14 +104,13 @@ impl SimMotor {
             profile.motor_spec().ok_or_else(|| HwError::Bus(format!("unknown motor '{}'", profile.motor.model)))?;
         let s = &profile.sim;
         Ok(Self {
-            plant: profile.pendulum,
+            firmware: Firmware::new(profile.pendulum, spec.peak_torque_nm, s.integrator),
             spec,
-            integrator: s.integrator,
             substeps: s.substeps.max(1),
             period_s: profile.loop_.period_s(),
             quantize: s.quantize,
             x: s.x0,
-            applied_torque_nm: 0.0,
+            cmd: MotorCommand::ZERO,
             enabled: false,
             exchanges: 0,
             delayed: VecDeque::with_capacity(s.reply_delay_ticks as usize + 1),
@@ -131,17 +140,15 @@ impl SimMotor {
         self.x
     }
 
-    fn firmware_torque_nm(&self, cmd: &MotorCommand, x: &State) -> f64 {
-        if !self.enabled {
-            return 0.0;
-        }
-        let t = cmd.kp * (cmd.pos_rad - x.theta_rad) + cmd.kd * (cmd.vel_rad_s - x.omega_rad_s) + cmd.torque_nm;
-        t.clamp(-self.spec.t_max_nm, self.spec.t_max_nm)
+    /// The command the firmware acts on (`None` outside motor mode).
+    fn active(&self) -> Option<&MotorCommand> {
+        self.enabled.then_some(&self.cmd)
     }
 
     /// What the host reads for the current state (quantised when configured).
     fn reply_now(&self) -> MotorState {
-        let (mut p, mut v, mut t) = (self.x.theta_rad, self.x.omega_rad_s, self.applied_torque_nm);
+        let t = self.firmware.torque_nm(self.active(), self.x.theta_rad, self.x.omega_rad_s);
+        let (mut p, mut v, mut t) = (self.x.theta_rad, self.x.omega_rad_s, t);
         if self.quantize {
             let (qp, qv, qt) = quantize_reply(p, v, t, self.spec);
             // The 16-bit position wraps; keep the multi-turn angle as the host unwraps it.
@@ -159,15 +166,13 @@ impl SimMotor {
         }
     }
 
-    fn advance(&mut self, cmd: &MotorCommand) {
-        let h = self.period_s / f64::from(self.substeps);
+    fn advance(&mut self) {
         let ext = if self.perturb_ticks_left > 0 { self.perturb_nm } else { 0.0 };
         self.perturb_ticks_left = self.perturb_ticks_left.saturating_sub(1);
-        for _ in 0..self.substeps {
-            let tau = self.firmware_torque_nm(cmd, &self.x);
-            self.applied_torque_nm = tau;
-            self.x = self.integrator.step(&self.plant, &self.x, tau + ext, h);
-        }
+        let a = self.firmware.advance(&self.x, self.active(), 0.0, ext, self.period_s, self.substeps);
+        self.x = a.x;
+        let mut log = self.log.lock();
+        log.peak_abs_torque_nm = log.peak_abs_torque_nm.max(a.peak_abs_torque_nm);
     }
 }
 
@@ -186,7 +191,10 @@ impl Motor for SimMotor {
         }
         self.delayed.push_back(now);
         let mut reply = self.delayed.pop_front().unwrap_or(now);
-        self.advance(cmd);
+        if self.enabled {
+            self.cmd = *cmd;
+        }
+        self.advance();
         let n = self.exchanges;
         self.exchanges += 1;
         if self.faults.drop_replies_from.is_some_and(|from| n >= from) {
@@ -200,7 +208,7 @@ impl Motor for SimMotor {
 
     fn disable(&mut self) -> Result<(), HwError> {
         self.enabled = false;
-        self.applied_torque_nm = 0.0;
+        self.cmd = MotorCommand::ZERO;
         self.log.push(MotorEvent::Disable);
         Ok(())
     }
@@ -247,8 +255,11 @@ mod tests {
         m.enable().unwrap();
         let r = m.exchange(&MotorCommand::torque(0.3)).unwrap();
         assert_eq!(r.pos_rad, 1.0, "the reply is the state before the period");
-        let expect = Integrator::Rk4.step(&p.pendulum, &State::new(1.0, 0.0), 0.3, p.loop_.period_s());
-        assert_eq!(m.state(), expect);
+        let mut expect = State::new(1.0, 0.0);
+        for _ in 0..5 {
+            expect = crate::sim::Integrator::Rk4.step(&p.pendulum, &expect, 0.3, p.loop_.period_s() / 5.0);
+        }
+        assert_eq!(m.state(), expect, "five 1 ms RK4 substeps of the 5 ms period");
     }
 
     #[test]

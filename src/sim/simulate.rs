@@ -1,4 +1,4 @@
-//! The offline simulate loop, with the reference's step-count semantics (spec §2):
+//! The offline simulate loop, with the reference's step-count semantics (`docs/reference.md#step-semantics`):
 //!
 //! ```text
 //! t = t0; x = x0
@@ -172,7 +172,7 @@ mod tests {
 
     #[test]
     fn step_counts_match_the_reference() {
-        // spec §2: accumulated float time decides the count
+        // `docs/reference.md#step-semantics`: accumulated float time decides the count
         assert_eq!(run(10.0, 0.01).len(), 1001);
         assert_eq!(run(5.0, 0.01).len(), 501);
         assert_eq!(run(5.0, 0.001).len(), 5000);

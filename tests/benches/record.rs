@@ -4,7 +4,8 @@
 //! then divan benchmarks of 4 000-sample bursts. Figures go to docs/recording.md and
 //! docs/performance.md.
 //!
-//! Run: `cargo bench --bench record` (with `-- --test` it runs once with 4 000 samples).
+//! Run: `cargo bench --bench record`. In test mode (`cargo test --all-targets` runs it without
+//! `--bench`, as divan decides) it runs once with 4 000 samples.
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
@@ -88,7 +89,8 @@ fn long_run(n: u64, rrd: bool, csv: bool) {
 }
 
 fn main() {
-    let test = std::env::args().any(|a| a == "--test");
+    // divan's own rule: benchmarking needs `--bench` (cargo bench passes it); otherwise test mode.
+    let test = !std::env::args().any(|a| a == "--bench") || std::env::args().any(|a| a == "--test");
     let default = if test { 4_000 } else { 240_000 };
     let n = std::env::var("PENDULUM_BENCH_SAMPLES").ok().and_then(|s| s.parse().ok()).unwrap_or(default);
     println!("recorder throughput, {n} synthetic 4 kHz samples in one process, as fast as possible");

@@ -3,7 +3,9 @@
 //! tick from the session's own statistics, then a divan benchmark of unpaced ticks.
 //! Figures go to docs/performance.md.
 //!
-//! Run: `cargo bench --bench runtime` (`PENDULUM_BENCH_SECONDS` changes the 2 s).
+//! Run: `cargo bench --bench runtime` (`PENDULUM_BENCH_SECONDS` changes the 2 s). In test mode
+//! (`cargo test --all-targets` runs it without `--bench`) each paced session lasts 0.05 s and
+//! only its tick count is checked.
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
@@ -15,7 +17,10 @@ use pendulum::runtime::{Command, LoopStats, SessionBuilder, SessionConfig};
 use pendulum::sim::motor::SimMotor;
 
 fn main() {
-    let seconds: f64 = std::env::var("PENDULUM_BENCH_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(2.0);
+    // divan's own rule: benchmarking needs `--bench` (cargo bench passes it); otherwise test mode.
+    let test = !std::env::args().any(|a| a == "--bench") || std::env::args().any(|a| a == "--test");
+    let default_s = if test { 0.05 } else { 2.0 };
+    let seconds: f64 = std::env::var("PENDULUM_BENCH_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(default_s);
     println!("paced control loop, simulated motor, energy-shaping-lqr, {seconds} s each");
     println!(
         "{:>8} {:>7} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>9}",
@@ -23,6 +28,7 @@ fn main() {
     );
     for rate_hz in [200.0, 1000.0, 4000.0] {
         let s = paced(rate_hz, seconds);
+        assert_eq!(s.ticks, (rate_hz * seconds) as u64, "the session ran its ticks");
         let us = |v: f64| format!("{:.1}µs", v * 1e6);
         println!(
             "{:>8} {:>7} {:>10.1} {:>10} {:>10} {:>10} {:>10} {:>10} {:>9}",

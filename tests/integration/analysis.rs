@@ -96,7 +96,7 @@ fn regular_execution_of_zero_torque_runs_all_steps() {
 
 #[test]
 fn energy_shaping_lqr_matches_the_reference_seed_0() {
-    // measured-baselines.md: the reference benchmarker, seed 0, 10 iterations
+    // The reference benchmarker, seed 0, 10 iterations (`docs/reference.md#stored-results`)
     let r = bench("energy-shaping-lqr", 10, 0);
     assert_eq!((r.consistency, r.robustness, r.sensitivity), (10, 10, 7));
     assert_eq!((r.reduced_torque_limit, r.min_successful_torque), (6, 1.0));

@@ -1,4 +1,5 @@
-//! Closed-loop behaviour of the controllers in the reference benchmark setup (spec §8.1:
+//! Closed-loop behaviour of the controllers in the reference benchmark setup
+//! (`docs/reference.md#benchmark-setup`:
 //! m 0.57288, l 0.5, b 0.10, τmax 2.5, dt 0.01, RK4) — the built-in sim profile.
 
 use pendulum::config::Profile;
@@ -42,7 +43,7 @@ fn lqr_holds_from_point_two_off_the_top() {
 #[test]
 fn tvlqr_tracks_the_reference_trajectories_and_holds() {
     // The ddp trajectory was planned by Crocoddyl on a URDF whose joint inertia is 2·m·l²
-    // (spec §5.4), so it is not a solution of this plant: TVLQR deviates more but still arrives.
+    // (`docs/reference.md#fddp`), so it is not a solution of this plant: TVLQR deviates more but still arrives.
     for (preset, file, tol) in
         [("tvlqr", "ilqr", 0.1), ("tvlqr-dircol", "direct_collocation", 0.1), ("tvlqr-ddp", "ddp", 0.6)]
     {

@@ -1,7 +1,8 @@
 //! The real binary driven in tmux like a person (send-keys, capture-pane): select energy
 //! shaping + LQR, arm, watch the angle reach the top, e-stop, quit; and a killed tmux
-//! session (SIGHUP) mid-run. Without tmux: skipped loudly, failed when `CI=true`.
+//! session (SIGHUP) mid-run. Needs tmux (`crate::tools`: missing → fail, unless opted out).
 
+use crate::tools::{Tool, require};
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -11,10 +12,8 @@ struct Tmux {
 }
 
 impl Tmux {
-    fn start(cmd: &str) -> Option<Self> {
-        if Command::new("tmux").arg("-V").output().is_err() {
-            assert!(std::env::var("CI").as_deref() != Ok("true"), "CI=true but tmux is missing");
-            eprintln!("SKIPPED console e2e: tmux is not installed");
+    fn start(test: &str, cmd: &str) -> Option<Self> {
+        if !require(Tool::Tmux, test) {
             return None;
         }
         let sock = format!("pendulum-e2e-{}-{}", std::process::id(), rand_suffix());
@@ -106,7 +105,7 @@ fn operator_swings_up_with_energy_shaping_lqr_then_estops() {
         rrd.display(),
         csv.display()
     );
-    let Some(t) = Tmux::start(&cmd) else { return };
+    let Some(t) = Tmux::start("console::operator_swings_up_with_energy_shaping_lqr_then_estops", &cmd) else { return };
     t.wait("the console", 20, |s| s.contains("DISARMED"));
     // move the selection (›) up to energy shaping + LQR, reading the screen like a person
     for _ in 0..30 {
@@ -145,7 +144,7 @@ fn killing_the_terminal_mid_run_disables_the_motor() {
     let sum = dir.path().join("summary.json");
     let err = dir.path().join("stderr.txt");
     let cmd = format!("{} console --summary {} 2>{}", env!("CARGO_BIN_EXE_pendulum"), sum.display(), err.display());
-    let Some(t) = Tmux::start(&cmd) else { return };
+    let Some(t) = Tmux::start("console::killing_the_terminal_mid_run_disables_the_motor", &cmd) else { return };
     t.wait("the console", 20, |s| s.contains("DISARMED"));
     t.keys(&["a", "s"]);
     t.wait("RUNNING", 5, |s| s.contains(" RUNNING "));
@@ -170,7 +169,10 @@ fn planning_runs_in_the_background_and_its_trajectory_can_be_followed() {
     let dir = tempfile::tempdir().unwrap();
     let sum = dir.path().join("summary.json");
     let cmd = format!("{} console --summary {}", env!("CARGO_BIN_EXE_pendulum"), sum.display());
-    let Some(t) = Tmux::start(&cmd) else { return };
+    let Some(t) = Tmux::start("console::planning_runs_in_the_background_and_its_trajectory_can_be_followed", &cmd)
+    else {
+        return;
+    };
     t.wait("the console", 20, |s| s.contains("DISARMED"));
     t.keys(&["g"]);
     t.wait("the plan", 60, |s| s.contains("plan ready: 'plan:ilqr-swingup'"));

@@ -13,6 +13,8 @@ mod profiles;
 mod record;
 mod runtime;
 mod scenarios;
+mod tools;
+mod torque_bound;
 mod vcan;
 
 /// Path inside the repository.

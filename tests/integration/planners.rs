@@ -1,4 +1,4 @@
-//! Planners end to end (issue 8): every shipped planner preset swings the built-in sim pendulum
+//! Planners end to end: every shipped planner preset swings the built-in sim pendulum
 //! (m 0.57288, l 0.5, b 0.1, τmax 2.5) from [0, 0] to [π, 0] within 0.05 rad / 0.1 rad/s,
 //! respects the torque limit, replays open loop with RK4, and is followed by TVLQR to the top;
 //! the iLQR-MPC swings up and holds; bad presets are rejected with file:line:field.

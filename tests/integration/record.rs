@@ -2,6 +2,7 @@
 //! files with the expected prefix, the CSV keeps the reference format, replay.
 
 use crate::repo;
+use crate::tools::{Tool, require, rerun_python_path};
 use pendulum::config::Profile;
 use pendulum::record::{Recorder, RecorderConfig, RecordingMeta, RecordingReader};
 use pendulum::runtime::{SessionState, Telemetry};
@@ -18,25 +19,9 @@ fn text(o: &Output) -> String {
     format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
 }
 
-/// The venv's python with rerun-sdk 0.36.3, or None (SKIPPED; a failure when CI=true).
-fn rerun_python() -> Option<PathBuf> {
-    let p = std::env::var_os("PENDULUM_RERUN_PYTHON").map(PathBuf::from).unwrap_or_else(|| {
-        Path::new(&std::env::var("HOME").unwrap_or_default()).join(".cache/pendulum-venv/bin/python")
-    });
-    let ok = Command::new(&p)
-        .args(["-c", "import rerun, sys; sys.exit(0 if rerun.__version__.startswith('0.36.3') else 1)"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if ok {
-        return Some(p);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "CI=true but no rerun-sdk 0.36.3 at {} (set PENDULUM_RERUN_PYTHON or let .ci/run create the venv)",
-        p.display()
-    );
-    println!("SKIPPED: no rerun-sdk==0.36.3 venv at {} (set PENDULUM_RERUN_PYTHON)", p.display());
-    None
+/// The venv's python with rerun-sdk 0.36.3, or None when the user opted out (`crate::tools`).
+fn rerun_python(test: &str) -> Option<PathBuf> {
+    require(Tool::RerunSdk, test).then(rerun_python_path)
 }
 
 fn check_rrd(python: &Path, rrd: &Path, extra: &[&str]) -> serde_json::Value {
@@ -79,7 +64,7 @@ fn rrd_reads_back_with_the_rerun_sdk() {
     assert_eq!(n, 1004, "arm, start, 1000 running ticks, stop, disarm");
     let (rows, partial) = read_rows(&csv);
     assert_eq!((rows.len() as u64, partial), (n, 0));
-    let Some(python) = rerun_python() else { return };
+    let Some(python) = rerun_python("record::rrd_reads_back_with_the_rerun_sdk") else { return };
     let hash = Profile::builtin_sim(&[]).unwrap().hash();
     let out = check_rrd(&python, &rrd, &["--csv", &p(&csv), "--exact", "--hash", &hash]);
     assert_eq!(out["rows"].as_u64(), Some(n), "{out}");
@@ -115,7 +100,7 @@ fn kill_9_leaves_readable_files_with_the_prefix() {
     assert!(rows.len() <= ((elapsed + 0.5) * 200.0) as usize, "{} rows", rows.len());
     assert!(rows.windows(2).all(|w| w[1].time_s > w[0].time_s && w[1].tick == w[0].tick.map(|t| t + 1)));
     assert_eq!(rows[0].tick, Some(0));
-    let Some(python) = rerun_python() else { return };
+    let Some(python) = rerun_python("record::kill_9_leaves_readable_files_with_the_prefix") else { return };
     let min = expected.to_string();
     let out = check_rrd(&python, &rrd, &["--csv", csv.to_str().unwrap(), "--min-rows", &min]);
     assert!(out["rows"].as_u64().unwrap() as usize >= expected, "{out}");
@@ -248,7 +233,9 @@ fn rerun_connect_streams_to_a_live_server_and_survives_a_dead_one() {
     assert!(o.status.success(), "{}", text(&o));
     assert!(t0.elapsed() < Duration::from_secs(20), "a dead viewer must not stall the run");
     assert_eq!(read_rows(&csv).0.len(), 204);
-    let Some(python) = rerun_python() else { return };
+    let Some(python) = rerun_python("record::rerun_connect_streams_to_a_live_server_and_survives_a_dead_one") else {
+        return;
+    };
     check_rrd(&python, &rrd, &["--csv", &p(&csv), "--exact"]);
     // A real gRPC server (the wheel's `rerun`, saving what it receives) gets every sample.
     let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port().to_string();

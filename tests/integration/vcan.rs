@@ -1,7 +1,7 @@
 //! The real SocketCAN path, inside the small QEMU VM of `hardware/vcan-vm/` (this machine's
 //! kernel has no CAN). The outer test boots the VM and runs this same test binary inside it
 //! with `--ignored`; the inner tests talk to `pendulum virtual-motor` over `vcan0`.
-//! Without the VM tooling the outer test skips loudly, and fails when `CI=true`.
+//! Without the VM tooling the outer test fails, unless opted out (`crate::tools`).
 
 use pendulum::hardware::MotorSpec;
 use pendulum::hardware::driver::CanMotor;
@@ -15,26 +15,9 @@ fn vm_script() -> std::path::PathBuf {
     crate::repo("hardware/vcan-vm/run-in-vcan-vm.sh")
 }
 
-fn vm_available() -> Result<(), String> {
-    let have = |cmd: &str| {
-        Command::new("sh").arg("-c").arg(format!("command -v {cmd}")).output().is_ok_and(|o| o.status.success())
-    };
-    if !have("qemu-system-x86_64") {
-        return Err("qemu-system-x86_64 is missing (run hardware/vcan-vm/setup.sh)".into());
-    }
-    if !std::fs::read_dir("/boot")
-        .is_ok_and(|d| d.flatten().any(|e| e.file_name().to_string_lossy().starts_with("vmlinuz")))
-    {
-        return Err("no kernel in /boot (run hardware/vcan-vm/setup.sh)".into());
-    }
-    Ok(())
-}
-
 #[test]
 fn socketcan_path_inside_the_vcan_vm() {
-    if let Err(why) = vm_available() {
-        assert!(std::env::var("CI").as_deref() != Ok("true"), "CI=true but the vcan VM is unavailable: {why}");
-        eprintln!("SKIPPED socketcan_path_inside_the_vcan_vm: {why}");
+    if !crate::tools::require(crate::tools::Tool::VcanVm, "vcan::socketcan_path_inside_the_vcan_vm") {
         return;
     }
     let me = std::env::current_exe().unwrap();
@@ -147,7 +130,7 @@ fn inside_vm_faults_surface_over_socketcan() {
 
 /// The sim profile on the CAN backend; timing budgets widened because the VM's CPU is
 /// emulated (this checks the SocketCAN path, not real-time performance).
-const CAN_PROFILE: [&str; 12] = [
+const CAN_PROFILE: [&str; 14] = [
     "--set",
     "motor.backend=can",
     "--set",
@@ -160,6 +143,10 @@ const CAN_PROFILE: [&str; 12] = [
     "safety.max_overruns=100000",
     "--set",
     "loop.rate_hz=100",
+    // A 100 ms reply timeout lets the state move far within one held command: the torque bound
+    // refuses the default stop kd 0.5 there (±4.9 N·m of PD spread against a 2.5 N·m limit).
+    "--set",
+    "safety.stop_damping_kd=0.1",
 ];
 
 #[test]
