@@ -207,11 +207,27 @@ pub fn describe(e: &SessionEvent) -> String {
     format!("{:7.2} s  {what}", e.time_s)
 }
 
-/// The banner text of a latched state, if any.
-pub fn banner(state: SessionState) -> Option<String> {
+/// The banner text of a latched state, if any. While the stop sequence still has the motor
+/// enabled (zero torque, then the damped stop) it says so: "disabled" only once it is.
+pub fn banner(state: SessionState, motor_enabled: bool) -> Option<String> {
+    let motor = if motor_enabled { "stopping, motor still enabled" } else { "motor disabled" };
     match state {
-        SessionState::EStop(f) => Some(format!("E-STOP ({}) — motor disabled. Press r at rest to reset.", f.as_str())),
-        SessionState::Fault(f) => Some(format!("FAULT: {} — motor disabled. Press r at rest to reset.", f.as_str())),
+        SessionState::EStop(f) => Some(format!("E-STOP ({}) — {motor}. Press r at rest to reset.", f.as_str())),
+        SessionState::Fault(f) => Some(format!("FAULT: {} — {motor}. Press r at rest to reset.", f.as_str())),
         _ => None,
+    }
+}
+
+#[cfg(test)]
+mod banner_tests {
+    use super::*;
+    use crate::runtime::Fault;
+
+    #[test]
+    fn the_banner_says_disabled_only_once_it_is() {
+        let e = SessionState::EStop(Fault::EStop);
+        assert!(banner(e, true).unwrap().contains("stopping, motor still enabled"));
+        assert!(banner(e, false).unwrap().contains("motor disabled"));
+        assert_eq!(banner(SessionState::Running, true), None);
     }
 }

@@ -6,7 +6,8 @@
 //! and, on request, to a TOML (`--out`) and a JSON (`--json`) file with the reference's keys.
 
 use super::CliError;
-use super::common::{ProfileArgs, parse_seconds, write_json};
+use super::common::{ProfileArgs, parse_seconds};
+use super::paths::{Files, write_atomic, write_json_atomic};
 use crate::analysis::benchmark::ControllerFactory;
 use crate::analysis::progress::{Progress, with_bar};
 use crate::analysis::report::{BenchReport, to_json, to_toml};
@@ -84,6 +85,8 @@ fn stem(p: &Path) -> String {
 
 /// Run `pendulum bench`.
 pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
+    let files = a.presets.iter().fold(Files::new().profile(&a.profile), |f, p| f.controller("PRESET", p));
+    files.output("--out", a.out.as_deref()).output("--json", a.json.as_deref()).check()?;
     let profile = a.profile.load()?;
     let factories = a.presets.iter().map(|p| preset_factory(p, &profile)).collect::<Result<Vec<_>, _>>()?;
     let cfg = BenchConfig {
@@ -99,11 +102,10 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
     let results = with_threads(a.threads, || bench_all(&cfg, &factories))??;
     let report = BenchReport { profile: profile.name.clone(), profile_hash: profile.hash(), config: cfg, results };
     if let Some(path) = &a.out {
-        std::fs::write(path, to_toml(&report))
-            .map_err(|e| CliError::Failed(format!("{}: cannot write: {e}", path.display())))?;
+        write_atomic(path, to_toml(&report).as_bytes())?;
     }
     if let Some(path) = &a.json {
-        write_json(path, &to_json(&report))?;
+        write_json_atomic(path, &to_json(&report))?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -132,7 +134,7 @@ fn bench_all(cfg: &BenchConfig, factories: &[PresetFactory]) -> Result<Vec<(Stri
         print_row(&f.name, &r, t0.elapsed().as_secs_f64());
         out.push((f.name.clone(), r));
     }
-    eprintln!(
+    errln!(
         "{} preset(s), {} iterations each, in {:.3} s",
         factories.len(),
         cfg.iterations,
@@ -143,11 +145,11 @@ fn bench_all(cfg: &BenchConfig, factories: &[PresetFactory]) -> Result<Vec<(Stri
 
 fn print_header(stay: bool) {
     let extra = if stay { " | swing-up stay [s] | cons./rob./sens. stay | min τ stay" } else { "" };
-    println!(
+    outln!(
         "| preset | frequency [Hz] | swing-up [s] | energy [J] | smoothness [N·m] | consistency | robustness | sensitivity | torque limits | min τ [N·m]{extra} | wall [s] |"
     );
     let cols = if stay { 15 } else { 12 };
-    println!("|{}", "---|".repeat(cols));
+    outln!("|{}", "---|".repeat(cols));
 }
 
 fn print_row(name: &str, r: &BenchResult, wall_s: f64) {
@@ -161,7 +163,7 @@ fn print_row(name: &str, r: &BenchResult, wall_s: f64) {
             s.min_successful_torque_stay
         )
     });
-    println!(
+    outln!(
         "| {name} | {:.0} | {:.4} | {:.6} | {:.6} | {} | {} | {} | {} | {}{stay} | {wall_s:.3} |",
         r.frequency,
         r.swingup_time,

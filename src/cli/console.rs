@@ -67,12 +67,20 @@ enum Exit {
 
 /// Run the console.
 pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
-    if !std::io::stdout().is_terminal() {
-        return Err(CliError::Input(
-            "pendulum console needs a terminal, but stdout is not a TTY. For headless sessions use \
+    // Refuse before anything starts: without a controlling terminal (`setsid … < /dev/null`)
+    // crossterm cannot read keys, and the e-stop key would be dead.
+    let no_tty = if !std::io::stdout().is_terminal() {
+        Some("stdout is not a TTY")
+    } else if std::fs::File::open("/dev/tty").is_err() {
+        Some("there is no controlling terminal (/dev/tty cannot be opened)")
+    } else {
+        None
+    };
+    if let Some(why) = no_tty {
+        return Err(CliError::Input(format!(
+            "pendulum console needs a terminal, but {why}. For headless sessions use \
              `pendulum run --controller PRESET --duration S` or `pendulum script FILE`."
-                .into(),
-        ));
+        )));
     }
     let profile = a.profile.load()?;
     let mode = mode_of(&profile, a.hardware)?;
@@ -154,11 +162,19 @@ fn run_ui(
     profile: &Profile,
 ) -> Result<Exit, String> {
     let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(|e| e.to_string())?;
-    let mut terminal = ratatui::init();
+    let mut terminal = init_terminal().map_err(|e| format!("cannot set up the terminal: {e}"))?;
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         rt.block_on(ui_loop(&mut terminal, state, handle, events, latch, profile))
     }));
-    ratatui::restore();
+    // The terminal may be gone (a killed tmux, a dropped SSH link): restoring it must not panic.
+    // ratatui's `Terminal` reports a failed `show_cursor` from its `Drop` with `eprintln!`,
+    // which panics on a dead stderr; so when showing the cursor fails, it is never dropped.
+    if terminal.show_cursor().is_err() {
+        std::mem::forget(terminal);
+    } else {
+        drop(terminal);
+    }
+    let _ = ratatui::try_restore();
     match result {
         Ok(r) => r,
         Err(_) => {
@@ -166,6 +182,21 @@ fn run_ui(
             Err("the console panicked; the motor was e-stopped".into())
         }
     }
+}
+
+/// Raw mode and the alternate screen, with a panic hook that restores the terminal without
+/// ever panicking itself. (`ratatui::init`'s hook reports a failed restore with `eprintln!`,
+/// which panics on a dead terminal; a panic inside the hook aborts the process before the
+/// session is joined — the motor would be left to its last command.)
+fn init_terminal() -> std::io::Result<ratatui::DefaultTerminal> {
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let _ = ratatui::try_restore();
+        previous(info);
+    }));
+    crossterm::terminal::enable_raw_mode()?;
+    crossterm::execute!(std::io::stdout(), crossterm::terminal::EnterAlternateScreen)?;
+    ratatui::Terminal::new(ratatui::backend::CrosstermBackend::new(std::io::stdout()))
 }
 
 async fn ui_loop(

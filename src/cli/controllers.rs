@@ -20,18 +20,18 @@ pub struct ControllersArgs {
 pub fn run(a: &ControllersArgs) -> Result<ExitCode, CliError> {
     let profile = a.profile.load()?;
     let mut bad = 0;
-    println!("{:<22} {:<22} description", "preset", "kind");
-    println!("{:<22} {:<22} zero torque (built in)", "none", "none");
+    outln!("{:<22} {:<22} description", "preset", "kind");
+    outln!("{:<22} {:<22} zero torque (built in)", "none", "none");
     for path in list_presets() {
         let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         match Preset::load(&path)
             .map_err(|e| e.to_string())
             .and_then(|p| build_from_preset(&p, &profile.pendulum, 0).map(|_| p).map_err(|e| e.to_string()))
         {
-            Ok(p) => println!("{:<22} {:<22} {}", p.name, p.kind.as_str(), p.description),
+            Ok(p) => outln!("{:<22} {:<22} {}", p.name, p.kind.as_str(), p.description),
             Err(e) => {
                 bad += 1;
-                println!("{stem:<22} {:<22} {e}", "ERROR");
+                outln!("{stem:<22} {:<22} {e}", "ERROR");
             }
         }
     }

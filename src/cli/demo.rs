@@ -23,8 +23,8 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode, CliError> {
     let (mut c, _) = build_controller("energy-shaping-lqr", &profile).map_err(CliError::input)?;
     let spec = SimSpec { t0_s: 0.0, tf_s: 10.0, dt_s: profile.loop_.period_s(), integrator: profile.sim.integrator };
     let r = simulate(&profile.pendulum, State::DOWN, &spec, c.as_mut(), &mut NoHooks).map_err(CliError::failed)?;
-    println!("pendulum — headless demo on profile '{}' (hash {})", profile.name, profile.hash());
-    println!("energy shaping + LQR from [0, 0], {} steps of {:.4} s (RK4):", r.len(), spec.dt_s);
+    outln!("pendulum — headless demo on profile '{}' (hash {})", profile.name, profile.hash());
+    outln!("energy shaping + LQR from [0, 0], {} steps of {:.4} s (RK4):", r.len(), spec.dt_s);
     let up = r
         .states
         .iter()
@@ -32,7 +32,7 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode, CliError> {
     for k in (0..r.len()).step_by((r.len() / 10).max(1)) {
         let x = r.states[k];
         let bar = "#".repeat(((wrap_pi(x.theta_rad).abs() / std::f64::consts::PI) * 40.0) as usize);
-        println!(
+        outln!(
             "  t {:5.2} s  θ {:7.3} rad  E {:6.3} J  |{bar:<40}|",
             r.time_s[k],
             x.theta_rad,
@@ -40,10 +40,10 @@ pub fn run(a: &DemoArgs) -> Result<ExitCode, CliError> {
         );
     }
     match up {
-        Some(k) => println!("reached the top (|Δθ| < 0.1 rad, |θ̇| < 0.1 rad/s) at t = {:.2} s", r.time_s[k]),
-        None => println!("did not reach the top"),
+        Some(k) => outln!("reached the top (|Δθ| < 0.1 rad, |θ̇| < 0.1 rad/s) at t = {:.2} s", r.time_s[k]),
+        None => outln!("did not reach the top"),
     }
-    println!(
+    outln!(
         "try: pendulum sim --controller tvlqr --tf 10 --out run.csv   |   pendulum controllers   |   pendulum --help"
     );
     Ok(ExitCode::SUCCESS)

@@ -114,7 +114,7 @@ pub fn run(a: &LeaderboardArgs) -> Result<ExitCode, CliError> {
     write(&a.out_dir, "simulation_leaderboard.csv", &sim_csv)?;
     write(&a.out_dir, "robustness_leaderboard.md", &rob_md)?;
     write(&a.out_dir, "robustness_leaderboard.csv", &rob_csv)?;
-    println!("## Simulation leaderboard\n\n{sim_md}\n## Robustness leaderboard\n\n{rob_md}");
+    outln!("## Simulation leaderboard\n\n{sim_md}\n## Robustness leaderboard\n\n{rob_md}");
     Ok(ExitCode::SUCCESS)
 }
 

@@ -1,5 +1,8 @@
 //! The command line: one file per subcommand. `main.rs` only calls [`main`].
 
+#[macro_use]
+mod out;
+
 pub mod bench;
 pub mod common;
 pub mod console;
@@ -81,7 +84,7 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            errln!("error: {e:#}");
             ExitCode::from(e.exit_code())
         }
     }

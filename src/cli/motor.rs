@@ -96,17 +96,17 @@ pub fn run(a: &MotorArgs) -> Result<ExitCode, CliError> {
             let ranges = [("P", *p, s.p_max_rad), ("V", *v, s.v_max_rad_s), ("TAU", *tau, s.t_max_nm)];
             for (name, x, max) in ranges {
                 if x.abs() > max {
-                    eprintln!("note: {name} = {x} is outside ±{max} of {} and is clamped", s.name);
+                    errln!("note: {name} = {x} is outside ±{max} of {} and is clamped", s.name);
                 }
             }
             for (name, x, max) in [("KP", *kp, s.kp_max), ("KD", *kd, s.kd_max)] {
                 if !(0.0..=max).contains(&x) {
-                    eprintln!("note: {name} = {x} is outside 0…{max} of {} and is clamped", s.name);
+                    errln!("note: {name} = {x} is outside 0…{max} of {} and is clamped", s.name);
                 }
             }
             let cmd = MotorCommand { pos_rad: *p, vel_rad_s: *v, kp: *kp, kd: *kd, torque_nm: *tau };
             let bytes = if *reference { encode_command(&cmd, s) } else { encode_command_bounded(&cmd, s) };
-            println!("{}", bytes.iter().map(|b| format!("{b:02X}")).collect::<Vec<_>>().join(" "));
+            outln!("{}", bytes.iter().map(|b| format!("{b:02X}")).collect::<Vec<_>>().join(" "));
         }
         MotorAction::Decode { hex, motor, json } => {
             let s = spec(motor)?;
@@ -117,16 +117,19 @@ pub fn run(a: &MotorArgs) -> Result<ExitCode, CliError> {
                     "motor_id": r.motor_id, "pos_rad": r.pos_rad, "vel_rad_s": r.vel_rad_s, "torque_nm": r.torque_nm,
                     "temperature_c": r.temperature_c, "error_code": r.error_code, "motor": s.name,
                 });
-                println!("{v}");
+                outln!("{v}");
             } else {
-                print!(
+                out!(
                     "motor {}  pos {:.6} rad  vel {:.6} rad/s  torque {:.6} N·m",
-                    r.motor_id, r.pos_rad, r.vel_rad_s, r.torque_nm
+                    r.motor_id,
+                    r.pos_rad,
+                    r.vel_rad_s,
+                    r.torque_nm
                 );
                 if let (Some(t), Some(f)) = (r.temperature_c, r.fault()) {
-                    print!("  temperature {t:.0} °C  error {f}");
+                    out!("  temperature {t:.0} °C  error {f}");
                 }
-                println!();
+                outln!();
             }
         }
     }

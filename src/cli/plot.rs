@@ -8,6 +8,7 @@
 use super::CliError;
 use super::bench::preset_factory;
 use super::common::ProfileArgs;
+use super::paths::Files;
 use crate::analysis::plot::PlotError;
 use crate::analysis::plot::bench::{BarEntry, plot_bench};
 use crate::analysis::plot::policy::{plot_policy, policy_grid};
@@ -85,6 +86,7 @@ fn plot_err(e: PlotError) -> CliError {
 pub fn run(a: &PlotArgs) -> Result<ExitCode, CliError> {
     let out = match &a.what {
         PlotKind::Run { file, out, title } => {
+            Files::new().input("FILE", Some(file)).output("--out", out.as_deref()).check()?;
             let series = load_run(file).map_err(plot_err)?;
             let out = out.clone().unwrap_or_else(|| file.with_extension("png"));
             let title = title.clone().unwrap_or_else(|| file.display().to_string());
@@ -92,6 +94,7 @@ pub fn run(a: &PlotArgs) -> Result<ExitCode, CliError> {
             out
         }
         PlotKind::Policy { preset, profile, resolution, vel_max, out } => {
+            Files::new().profile(profile).controller("PRESET", preset).output("--out", out.as_deref()).check()?;
             let profile = profile.load()?;
             let f = preset_factory(preset, &profile)?;
             let mut c = (f.make)().map_err(CliError::failed)?;
@@ -103,12 +106,13 @@ pub fn run(a: &PlotArgs) -> Result<ExitCode, CliError> {
             out
         }
         PlotKind::Bench { files, out } => {
+            files.iter().fold(Files::new(), |f, p| f.input("FILE", Some(p))).output("--out", Some(out)).check()?;
             let (entries, sources) = bench_entries(files)?;
             plot_bench(&entries, &sources, out).map_err(plot_err)?;
             out.clone()
         }
     };
-    println!("wrote {}", out.display());
+    outln!("wrote {}", out.display());
     Ok(ExitCode::SUCCESS)
 }
 

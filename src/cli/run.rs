@@ -96,7 +96,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     let rec = Recorder::open(&sinks, &meta).map_err(CliError::failed)?;
     let recorder = record::spawn(rx, rec, credits).map_err(CliError::failed)?;
     let handle = builder.spawn(motor, controller).map_err(CliError::failed)?;
-    println!(
+    outln!(
         "running '{}' on profile '{}' for {} s at {} Hz{} (pid {})",
         a.controller,
         profile.name,
@@ -111,7 +111,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     let rec = recorder.join().map_err(|_| CliError::Failed("the recorder thread panicked".into()))?;
     let recorded = rec.finish(Some(&report));
     for e in &recorded.errors {
-        eprintln!("recording error: {e}");
+        errln!("recording error: {e}");
     }
     let summary = summary_json(a, &profile, x0, &report, &recorded);
     if let Some(path) = &a.json {
@@ -149,7 +149,7 @@ fn print_outcome(report: &SessionReport, samples: usize) -> Result<ExitCode, Cli
     let fin = &report.last;
     match report.fault {
         None => {
-            println!(
+            outln!(
                 "clean run: {samples} samples, final θ = {:.6} rad, θ̇ = {:.6} rad/s; jitter p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs; motor disabled",
                 fin.pos_rad,
                 fin.vel_rad_s,
@@ -160,9 +160,11 @@ fn print_outcome(report: &SessionReport, samples: usize) -> Result<ExitCode, Cli
             Ok(ExitCode::SUCCESS)
         }
         Some(f) => {
-            eprintln!(
+            errln!(
                 "fault: {f} at θ = {:.6} rad, θ̇ = {:.6} rad/s; motor disabled: {}",
-                fin.pos_rad, fin.vel_rad_s, report.motor_disabled
+                fin.pos_rad,
+                fin.vel_rad_s,
+                report.motor_disabled
             );
             Ok(ExitCode::FAILURE)
         }

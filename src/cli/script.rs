@@ -5,8 +5,8 @@
 //! one test case per check, `--json` the outcome, `--record`/`--csv` the recording.
 
 use super::CliError;
-use super::common::write_json;
-use crate::config::scenario::{Mode, Scenario};
+use super::paths::{Files, write_atomic, write_json_atomic};
+use crate::config::scenario::{Mode, ProfileRef, Scenario, Step};
 use crate::script::{ScriptError, ScriptOptions, ScriptOutcome, junit::junit_xml, run_scenario};
 use clap::Args;
 use serde_json::json;
@@ -37,6 +37,7 @@ pub struct ScriptArgs {
 /// Run `pendulum script`.
 pub fn run(a: &ScriptArgs) -> Result<ExitCode, CliError> {
     let sc = Scenario::load(&a.file).map_err(CliError::input)?;
+    scenario_files(a, &sc).check()?;
     let signal = Arc::new(AtomicUsize::new(0));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
         signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
@@ -48,26 +49,48 @@ pub fn run(a: &ScriptArgs) -> Result<ExitCode, CliError> {
     })?;
     print_outcome(&out);
     if let Some(p) = &a.junit {
-        std::fs::write(p, junit_xml(&out.name, &out.checks, out.wall_s))
-            .map_err(|e| CliError::Failed(format!("{}: cannot write: {e}", p.display())))?;
+        write_atomic(p, junit_xml(&out.name, &out.checks, out.wall_s).as_bytes())?;
     }
     if let Some(p) = &a.json {
-        write_json(p, &outcome_json(&out))?;
+        write_json_atomic(p, &outcome_json(&out))?;
     }
     Ok(if out.passed() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }
 
+/// The scenario, every file it reads (profile, controller, switched-to presets) and the
+/// outputs, for the overlap check.
+fn scenario_files(a: &ScriptArgs, sc: &Scenario) -> Files {
+    let profile = match &sc.profile {
+        ProfileRef::Path(p) => Some(p.as_path()),
+        ProfileRef::Builtin => None,
+    };
+    let files = Files::new()
+        .input("FILE (the scenario)", Some(&a.file))
+        .input("the scenario's profile", profile)
+        .controller("the scenario's controller", &sc.controller);
+    let files = sc.steps.iter().fold(files, |f, st| match st {
+        Step::Switch(name) => f.controller("the scenario's switch step", name),
+        _ => f,
+    });
+    files.output("--json", a.json.as_deref()).output("--junit", a.junit.as_deref()).record(&a.rec)
+}
+
 fn print_outcome(out: &ScriptOutcome) {
     let mode = if out.mode == Mode::Fast { "fast" } else { "paced" };
-    println!(
+    outln!(
         "scenario '{}' ({mode}, profile '{}' {}): {} samples, {:.2} s session time in {:.2} s",
-        out.name, out.profile.0, out.profile.1, out.recording.samples, out.report.last.time_s, out.wall_s
+        out.name,
+        out.profile.0,
+        out.profile.1,
+        out.recording.samples,
+        out.report.last.time_s,
+        out.wall_s
     );
     for c in &out.checks {
-        println!("  {} {}: {}", if c.passed { "PASS" } else { "FAIL" }, c.name, c.message);
+        outln!("  {} {}: {}", if c.passed { "PASS" } else { "FAIL" }, c.name, c.message);
     }
     let failed = out.checks.iter().filter(|c| !c.passed).count();
-    println!("{} of {} checks passed", out.checks.len() - failed, out.checks.len());
+    outln!("{} of {} checks passed", out.checks.len() - failed, out.checks.len());
 }
 
 fn outcome_json(out: &ScriptOutcome) -> serde_json::Value {

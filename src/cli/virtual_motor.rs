@@ -85,10 +85,10 @@ pub fn run(a: &VirtualMotorArgs) -> Result<ExitCode, CliError> {
             s.store(true, Ordering::Relaxed);
         });
     }
-    eprintln!("virtual {} (id {}) on {iface}: serving", spec.name, profile.motor.can_id);
+    errln!("virtual {} (id {}) on {iface}: serving", spec.name, profile.motor.can_id);
     vm.serve(&mut bus, Clocking::RealTime, &stop).map_err(CliError::failed)?;
     let c = vm.stored_command();
-    eprintln!(
+    errln!(
         "virtual motor: {} frames served, final θ = {:.4} rad, motor mode {}, stored command kp {:.3} kd {:.3} τ {:.4}",
         vm.frames(),
         vm.state().theta_rad,

@@ -19,7 +19,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::mpsc::{self, Receiver, Sender, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 use thiserror::Error;
 
 /// Why the runtime could not do what was asked.
@@ -113,7 +113,8 @@ impl SessionBuilder {
             .name("pendulum-control".into())
             .spawn(move || run_loop(runner, clock, recorder, out))
             .map_err(RuntimeError::Spawn)?;
-        Ok(SessionHandle { tx, estop: self.estop, shared, thread })
+        let stop_budget_s = self.cfg.limits.stop_damping_s + 2.0;
+        Ok(SessionHandle { tx, estop: self.estop, shared, thread: Some(thread), stop_budget_s })
     }
 }
 
@@ -124,11 +125,39 @@ struct Shared {
 }
 
 /// The operator's side of a running session.
+///
+/// Dropping it without [`SessionHandle::join`] — an early return on an error, or a panic
+/// unwinding through the code that owns it — trips the e-stop and waits (up to the stop's
+/// duration plus 2 s) until the loop has run its stop sequence and disabled the motor: no path
+/// out of a command leaves the motor enabled behind a still-running control thread.
 pub struct SessionHandle {
     tx: Sender<Command>,
     estop: EStopLatch,
     shared: Shared,
-    thread: JoinHandle<SessionReport>,
+    thread: Option<JoinHandle<SessionReport>>,
+    stop_budget_s: f64,
+}
+
+impl Drop for SessionHandle {
+    fn drop(&mut self) {
+        let Some(thread) = self.thread.take() else { return };
+        if thread.is_finished() {
+            let _ = thread.join();
+            return;
+        }
+        self.estop.trip();
+        let deadline = Instant::now() + Duration::from_secs_f64(self.stop_budget_s);
+        while !thread.is_finished() && Instant::now() < deadline {
+            let t = self.latest();
+            if t.state.fault().is_some() && !t.motor_enabled {
+                let _ = self.tx.send(Command::Quit);
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        if thread.is_finished() {
+            let _ = thread.join();
+        }
+    }
 }
 
 impl SessionHandle {
@@ -154,13 +183,15 @@ impl SessionHandle {
     }
     /// Whether the control thread has ended.
     pub fn is_finished(&self) -> bool {
-        self.thread.is_finished()
+        self.thread.as_ref().is_none_or(JoinHandle::is_finished)
     }
     /// Drop the command queue and wait for the thread to end: the loop finishes its
     /// schedule (entries given to [`SessionBuilder::at`]) and then quits.
-    pub fn join(self) -> Result<SessionReport, RuntimeError> {
-        drop(self.tx);
-        self.thread.join().map_err(|_| RuntimeError::ThreadPanicked)
+    pub fn join(mut self) -> Result<SessionReport, RuntimeError> {
+        let thread = self.thread.take().ok_or(RuntimeError::ThreadPanicked)?;
+        // Close the queue (a fresh, never-used sender replaces ours so `Drop` stays valid).
+        self.tx = mpsc::channel().0;
+        thread.join().map_err(|_| RuntimeError::ThreadPanicked)
     }
 }
 

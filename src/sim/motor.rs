@@ -34,22 +34,44 @@ pub enum MotorEvent {
     Disable,
 }
 
-#[derive(Debug, Default)]
+/// How many events a [`MotorLog`] keeps (the first ones; later ones are only counted). The
+/// buffer is allocated once, with the motor: the control path never allocates.
+pub const MOTOR_LOG_CAPACITY: usize = 32_768;
+
+#[derive(Debug)]
 struct LogInner {
     events: Vec<MotorEvent>,
+    not_kept: u64,
     peak_abs_torque_nm: f64,
 }
 
-/// The shared log of a simulated motor.
-#[derive(Debug, Clone, Default)]
+/// The shared log of a simulated motor: the first [`MOTOR_LOG_CAPACITY`] events, a count of
+/// the rest, and the largest torque applied.
+#[derive(Debug, Clone)]
 pub struct MotorLog(Arc<Mutex<LogInner>>);
+
+impl Default for MotorLog {
+    fn default() -> Self {
+        let inner = LogInner { events: Vec::with_capacity(MOTOR_LOG_CAPACITY), not_kept: 0, peak_abs_torque_nm: 0.0 };
+        Self(Arc::new(Mutex::new(inner)))
+    }
+}
 
 impl MotorLog {
     fn lock(&self) -> std::sync::MutexGuard<'_, LogInner> {
         self.0.lock().unwrap_or_else(PoisonError::into_inner)
     }
     fn push(&self, e: MotorEvent) {
-        self.lock().events.push(e);
+        let mut log = self.lock();
+        if log.events.len() < MOTOR_LOG_CAPACITY {
+            log.events.push(e);
+        } else {
+            log.not_kept += 1;
+        }
+    }
+    /// Events after the first [`MOTOR_LOG_CAPACITY`], counted but not kept.
+    pub fn not_kept(&self) -> u64 {
+        self.lock().not_kept
     }
     /// A copy of everything so far.
     pub fn events(&self) -> Vec<MotorEvent> {
@@ -276,6 +298,19 @@ mod tests {
         assert_eq!(m.exchange(&MotorCommand::ZERO).unwrap().pos_rad, first.pos_rad, "two ticks of delay");
         assert_eq!(m.exchange(&MotorCommand::ZERO).unwrap().error_code, Some(6));
         assert_eq!(m.exchange(&MotorCommand::ZERO), Err(HwError::NoReply));
+    }
+
+    #[test]
+    fn the_log_is_bounded_and_never_reallocates() {
+        let mut m = SimMotor::from_profile(&profile(&[])).unwrap();
+        let log = m.log();
+        let cap = log.lock().events.capacity();
+        for _ in 0..(MOTOR_LOG_CAPACITY + 1000) {
+            m.exchange(&MotorCommand::ZERO).unwrap();
+        }
+        assert_eq!(log.events().len(), MOTOR_LOG_CAPACITY);
+        assert_eq!(log.not_kept(), 1000);
+        assert_eq!(log.lock().events.capacity(), cap, "allocated once, with the motor");
     }
 
     #[test]

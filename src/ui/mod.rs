@@ -29,7 +29,7 @@ pub fn render(f: &mut Frame, s: &AppState) {
     let left_w = if area.width >= 110 { 34 } else { 26 };
     let [left, right] = Layout::horizontal([Constraint::Length(left_w), Constraint::Min(30)]).areas(main);
     side::render(f, left, s, &t);
-    let ban = banner(s.session_state());
+    let ban = banner(s.session_state(), s.latest.motor_enabled);
     let log_h = if main.height >= 30 { 8 } else { 4 };
     let [ban_row, gauges_row, mid, log_row] = Layout::vertical([
         Constraint::Length(u16::from(ban.is_some())),

@@ -97,3 +97,35 @@ fn controllers_lists_every_kind() {
         assert!(t.contains(kind), "{kind} missing:\n{t}");
     }
 }
+
+/// A closed stdout (`pendulum run … | true`) does not panic the command mid-session: the
+/// session runs to its end and the motor ends disabled (the JSON says so).
+#[test]
+fn a_closed_stdout_does_not_end_a_session_with_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("s.json");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_pendulum"))
+        .args(["run", "--controller", "energy-shaping-lqr", "--duration", "1", "--json", json.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away at once, as `| true` does
+    drop(child.stderr.take());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(0), "no panic (101) on the closed pipes");
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(s["motor_disabled"], true);
+    assert!(s["running_samples"].as_u64().unwrap() >= 199, "{s}");
+    for args in [&["controllers"][..], &["motor", "encode", "0", "0", "0", "0", "1"]] {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_pendulum"))
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(c.stdout.take());
+        drop(c.stderr.take());
+        assert_ne!(c.wait().unwrap().code(), Some(101), "{args:?} panicked on a closed stdout");
+    }
+}

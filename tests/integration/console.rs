@@ -191,3 +191,38 @@ fn planning_runs_in_the_background_and_its_trajectory_can_be_followed() {
     assert_eq!(s["motor_disabled"], true);
     assert!(s["fault"].is_null(), "{s}");
 }
+
+/// A real pty whose other end goes away (no stderr redirect), 20 times in a row: the console
+/// never aborts, and every time the summary says the motor ended disabled.
+#[test]
+fn losing_the_pty_disables_the_motor_every_time() {
+    let dir = tempfile::tempdir().unwrap();
+    for i in 0..20 {
+        let sum = dir.path().join(format!("s{i}.json"));
+        let o = Command::new("python3")
+            .arg(crate::repo("tests/python/pty_hangup.py"))
+            .args([env!("CARGO_BIN_EXE_pendulum"), sum.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&o.stdout);
+        let r: serde_json::Value = serde_json::from_str(text.trim())
+            .unwrap_or_else(|e| panic!("run {i}: {e}: {text}{}", String::from_utf8_lossy(&o.stderr)));
+        assert_eq!(r["seen"], true, "run {i}: the console came up: {r}");
+        assert_eq!(r["exited"], true, "run {i}: the console ended: {r}");
+        assert!(r["signal"].is_null(), "run {i}: killed by a signal (abort is 6): {r}");
+        assert_eq!(r["summary"]["motor_disabled"], true, "run {i}: {r}");
+    }
+}
+
+/// Without a controlling terminal the console refuses before a session starts.
+#[test]
+fn without_a_controlling_terminal_the_console_refuses() {
+    let o = Command::new("setsid")
+        .args(["-w", env!("CARGO_BIN_EXE_pendulum"), "console"])
+        .stdin(std::process::Stdio::null())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("needs a terminal"), "{err}");
+}
