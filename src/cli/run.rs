@@ -184,7 +184,7 @@ fn summary_json(
         "profile": profile.name,
         "profile_hash": profile.hash(),
         "controller": a.controller,
-        "backend": "sim",
+        "backend": if profile.motor.backend == MotorBackend::Can && !a.sim { "can" } else { "sim" },
         "rate_hz": profile.loop_.rate_hz,
         "duration_s": a.duration,
         "fast": a.fast,
