@@ -11,6 +11,7 @@ pub mod controllers;
 pub mod demo;
 pub mod leaderboard;
 pub mod motor;
+pub mod paths;
 pub mod plan;
 pub mod plot;
 pub mod replay;
