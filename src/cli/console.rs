@@ -223,6 +223,11 @@ async fn ui_loop(
                     update(state, AppEvent::Session(e));
                 }
                 jobs.poll(state);
+                if let Some(cmd) = jobs.poll_build(state)
+                    && handle.send(cmd).is_err()
+                {
+                    state.log_line("the control loop has ended".into());
+                }
                 if let Some((file, _)) = &state.recording {
                     let bytes = std::fs::metadata(file).map_or(0, |m| m.len());
                     update(state, AppEvent::Recording(bytes));
@@ -262,14 +267,74 @@ fn signalled(latch: &EStopLatch, sig: i32) -> Exit {
     Exit::Signal(sig)
 }
 
-/// Background planning jobs and the trajectories they produced.
+/// How long building a controller may take before the console gives up on it, s.
+pub const BUILD_BUDGET_S: f64 = 2.0;
+
+type Built = Result<Box<dyn crate::controllers::Controller>, String>;
+
+/// A controller being built off the UI task (a TVLQR solve along a long trajectory takes
+/// seconds): the key and signal task never waits for it.
+struct Build {
+    name: String,
+    rx: Receiver<Built>,
+    started: std::time::Instant,
+}
+
+/// Background planning jobs, the trajectories they produced, and the controller being built.
 #[derive(Default)]
 struct Jobs {
     running: Option<Receiver<PlanMsg>>,
     planned: HashMap<String, Arc<Trajectory>>,
+    building: Option<Build>,
 }
 
 impl Jobs {
+    /// Build `name` on a worker thread; a newer request replaces an older one.
+    fn start_build(&mut self, name: String, profile: &Profile, state: &mut AppState) {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let (profile, planned, n) = (profile.clone(), self.planned.get(&name).cloned(), name.clone());
+        let spawned = std::thread::Builder::new().name("pendulum-build".into()).spawn(move || {
+            let built = match planned {
+                Some(traj) => console_plan::follower(&profile, traj),
+                None => build_controller(&n, &profile).map(|(c, _)| c).map_err(|e| e.to_string()),
+            };
+            let _ = tx.send(built);
+        });
+        match spawned {
+            Ok(_) => {
+                state.log_line(format!("building '{name}'…"));
+                self.building = Some(Build { name, rx, started: std::time::Instant::now() });
+            }
+            Err(e) => state.log_line(format!("cannot load '{name}': {e}")),
+        }
+    }
+
+    /// Hand a finished build to the session, or give up on one over its budget (its thread
+    /// is left to end on its own; its result is dropped).
+    fn poll_build(&mut self, state: &mut AppState) -> Option<Command> {
+        let b = self.building.as_ref()?;
+        match b.rx.try_recv() {
+            Ok(Ok(c)) => {
+                let cmd = Command::SwitchController(c, b.name.clone());
+                self.building = None;
+                return Some(cmd);
+            }
+            Ok(Err(e)) => state.log_line(format!("cannot load '{}': {e}", b.name)),
+            Err(std::sync::mpsc::TryRecvError::Empty) if b.started.elapsed().as_secs_f64() <= BUILD_BUDGET_S => {
+                return None;
+            }
+            Err(std::sync::mpsc::TryRecvError::Empty) => state.log_line(format!(
+                "cannot load '{}': building it took longer than {BUILD_BUDGET_S} s; abandoned",
+                b.name
+            )),
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                state.log_line(format!("cannot load '{}': the build failed", b.name));
+            }
+        }
+        self.building = None;
+        None
+    }
+
     /// Forward what the running job reported.
     fn poll(&mut self, state: &mut AppState) {
         let Some(rx) = &self.running else { return };
@@ -294,18 +359,6 @@ impl Jobs {
     }
 }
 
-/// A controller by preset name, or a planned trajectory (`plan:…`) followed by TVLQR.
-fn controller_for(
-    name: &str,
-    profile: &Profile,
-    jobs: &Jobs,
-) -> Result<Box<dyn crate::controllers::Controller>, String> {
-    match jobs.planned.get(name) {
-        Some(traj) => console_plan::follower(profile, Arc::clone(traj)),
-        None => build_controller(name, profile).map(|(c, _)| c).map_err(|e| e.to_string()),
-    }
-}
-
 /// Send one action to the session; returns true for Quit.
 fn perform(action: Action, handle: &SessionHandle, state: &mut AppState, profile: &Profile, jobs: &mut Jobs) -> bool {
     let cmd = match action {
@@ -321,13 +374,10 @@ fn perform(action: Action, handle: &SessionHandle, state: &mut AppState, profile
             jobs.running = Some(console_plan::start(&tokio::runtime::Handle::current(), &preset, profile));
             return false;
         }
-        Action::Load(name) => match controller_for(&name, profile, jobs) {
-            Ok(c) => Command::SwitchController(c, name),
-            Err(e) => {
-                state.log_line(format!("cannot load '{name}': {e}"));
-                return false;
-            }
-        },
+        Action::Load(name) => {
+            jobs.start_build(name, profile, state);
+            return false;
+        }
     };
     if handle.send(cmd).is_err() {
         state.log_line("the control loop has ended".into());
@@ -391,4 +441,44 @@ fn summary_json(r: &SessionReport, exit: &Result<Exit, String>) -> serde_json::V
         "final_state": [r.last.pos_rad, r.last.vel_rad_s],
         "events": r.events.iter().map(crate::app::update::describe).collect::<Vec<_>>(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state() -> AppState {
+        let p = Profile::builtin_sim(&[]).unwrap();
+        AppState::new(Mode::Sim, ProfileSummary::of(&p), Vec::new(), "none")
+    }
+
+    #[test]
+    fn a_build_over_its_budget_is_abandoned_without_waiting() {
+        let (tx, rx) = std::sync::mpsc::channel::<Built>();
+        let started = std::time::Instant::now() - Duration::from_secs_f64(BUILD_BUDGET_S + 0.1);
+        let mut jobs = Jobs { building: Some(Build { name: "slow".into(), rx, started }), ..Jobs::default() };
+        let mut s = state();
+        let t0 = std::time::Instant::now();
+        assert!(jobs.poll_build(&mut s).is_none());
+        assert!(t0.elapsed() < Duration::from_millis(100), "polling never blocks");
+        assert!(jobs.building.is_none());
+        assert!(s.log.iter().any(|l| l.contains("took longer than 2 s; abandoned")), "{:?}", s.log);
+        drop(tx);
+    }
+
+    #[test]
+    fn a_build_is_handed_over_when_done_and_never_blocks_before() {
+        let mut jobs = Jobs::default();
+        let mut s = state();
+        jobs.start_build("lqr".into(), &Profile::builtin_sim(&[]).unwrap(), &mut s);
+        let end = std::time::Instant::now() + Duration::from_secs(20);
+        let cmd = loop {
+            if let Some(c) = jobs.poll_build(&mut s) {
+                break c;
+            }
+            assert!(std::time::Instant::now() < end, "{:?}", s.log);
+            std::thread::sleep(Duration::from_millis(5));
+        };
+        assert!(matches!(cmd, Command::SwitchController(_, ref n) if n == "lqr"), "{cmd:?}");
+    }
 }

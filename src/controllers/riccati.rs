@@ -25,6 +25,18 @@ pub enum RiccatiError {
     /// R must be positive.
     #[error("R = {0} must be > 0")]
     BadR(f64),
+    /// A nominal so long that integrating the Riccati equation along it (≤ 1 ms substeps)
+    /// would not finish in reasonable time.
+    #[error(
+        "the trajectory spans {duration_s:.6e} s between its first and last row; TVLQR integrates \
+         the Riccati equation in ≤ 1 ms substeps along it (accepted: at most {max_s} s)"
+    )]
+    TooLong {
+        /// The trajectory's duration, s.
+        duration_s: f64,
+        /// The accepted maximum, s.
+        max_s: f64,
+    },
 }
 
 /// Solution of the CARE.

@@ -96,6 +96,10 @@ fn lin_at(p: &PendulumParams, traj: &Trajectory, t: f64) -> (Matrix2<f64>, Vecto
 
 type Solved = (Vec<[f64; 2]>, Vec<Matrix2<f64>>);
 
+/// The longest nominal TVLQR accepts, s: 3.6 M Riccati substeps, a few seconds of work
+/// (a 2 M-row, 2 000 s trajectory builds in about 2 s). Bounds the build of any preset.
+pub const MAX_NOMINAL_S: f64 = 3600.0;
+
 fn solve_along(
     p: &PendulumParams,
     traj: &Trajectory,
@@ -109,6 +113,10 @@ fn solve_along(
     let Q = Matrix2::new(w.q_diag[0], 0.0, 0.0, w.q_diag[1]);
     let time = traj.time_s();
     let n = time.len();
+    let duration_s = time.last().copied().unwrap_or(0.0) - time.first().copied().unwrap_or(0.0);
+    if !(duration_s <= MAX_NOMINAL_S) {
+        return Err(RiccatiError::TooLong { duration_s, max_s: MAX_NOMINAL_S });
+    }
     let mut s_knots = vec![Qf; n];
     let mut S = Qf;
     for i in (0..n.saturating_sub(1)).rev() {
@@ -169,6 +177,17 @@ impl Controller for Tvlqr {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_nominal_with_a_huge_gap_is_refused_not_integrated() {
+        let p = PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None, 2.5);
+        let traj = Trajectory::new(vec![0.0, 1e12], vec![0.0, 3.0], vec![0.0; 2], vec![0.0; 2]).unwrap();
+        let traj = Arc::new(traj);
+        let w = TvlqrWeights { q_diag: [10.0, 1.0], r: 1.0, qf_diag: None };
+        let e = Tvlqr::new(p, traj, w).err().expect("refused");
+        assert!(matches!(e, RiccatiError::TooLong { .. }) && e.to_string().contains("at most 3600 s"), "{e}");
+    }
+
     use std::f64::consts::PI;
 
     #[test]

@@ -129,3 +129,20 @@ fn a_closed_stdout_does_not_end_a_session_with_a_panic() {
         assert_ne!(c.wait().unwrap().code(), Some(101), "{args:?} panicked on a closed stdout");
     }
 }
+
+/// A TVLQR preset whose trajectory has a 1e12 s gap between two rows used to integrate the
+/// Riccati equation for ever (and freeze the console's e-stop): now it is refused at once.
+#[test]
+fn a_tvlqr_nominal_with_a_huge_gap_is_refused_quickly() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("gap.csv"), "time,pos,vel,torque\n0,0,0,0\n1e12,3.14,0,0\n").unwrap();
+    let preset = dir.path().join("gap.toml");
+    std::fs::write(&preset, "kind = \"tvlqr\"\ntrajectory = \"gap.csv\"\nq_diag = [10.0, 1.0]\nr = 2.0\n").unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_pendulum"))
+        .args(["sim", "--controller", preset.to_str().unwrap(), "--tf", "1"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("at most 3600 s"), "{err}");
+}
