@@ -8,7 +8,8 @@
 //! profile. The JSON summary is described in `docs/planners.md`.
 
 use super::CliError;
-use super::common::{ProfileArgs, write_json};
+use super::common::ProfileArgs;
+use super::paths::{Files, write_atomic_with, write_json_atomic};
 use crate::config::Override;
 use crate::planners::preset::{PlanPreset, resolve_plan_preset};
 use crate::planners::{IterRecord, Plan, check_limits, replay_open_loop};
@@ -48,6 +49,13 @@ pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {
         plan_sets.iter().map(|s| s.parse::<Override>()).collect::<Result<Vec<_>, _>>().map_err(CliError::input)?;
     let path = resolve_plan_preset(&a.preset).map_err(CliError::Input)?;
     let preset = PlanPreset::load(&path, &overrides).map_err(CliError::input)?;
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from(format!("data/trajectories/{}.csv", preset.name)));
+    Files::new()
+        .profile(&a.profile)
+        .input("PRESET", Some(&path))
+        .output(if a.out.is_some() { "-o/--out" } else { "the default output" }, Some(&out))
+        .output("--json", a.json.as_deref())
+        .check()?;
     let mut planner = preset.planner(&profile.pendulum).map_err(CliError::input)?;
     let quiet = a.quiet;
     let mut progress = |r: &IterRecord| {
@@ -68,10 +76,9 @@ pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {
     let plan = planner.plan(&mut progress).map_err(CliError::failed)?;
     let solve_time_s = started.elapsed().as_secs_f64();
     let limits = check_limits(&plan.trajectory, profile.pendulum.torque_limit_nm, profile.safety.max_velocity_rad_s);
-    let out = a.out.clone().unwrap_or_else(|| PathBuf::from(format!("data/trajectories/{}.csv", preset.name)));
     let summary = summary(&preset, &profile, &plan, solve_time_s, &limits, &out);
     if let Some(path) = &a.json {
-        write_json(path, &summary)?;
+        write_json_atomic(path, &summary)?;
     }
     if !limits.within_limits {
         return Err(CliError::Failed(format!(
@@ -82,7 +89,7 @@ pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| CliError::Failed(format!("{}: cannot create: {e}", dir.display())))?;
     }
-    write_csv(&out, &plan.trajectory).map_err(CliError::failed)?;
+    write_atomic_with(&out, |tmp| write_csv(tmp, &plan.trajectory))?;
     let (th, om) = plan.trajectory.final_state();
     println!(
         "{}: {} iterations in {:.4} s, cost {:.6}, final θ = {th:.6} rad, θ̇ = {om:.6} rad/s, max |τ| = {:.4} N·m → {}",

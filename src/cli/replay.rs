@@ -5,9 +5,11 @@
 //! (a regression check for controller changes); 2 for unreadable input.
 
 use super::CliError;
-use super::common::{ProfileArgs, write_json};
+use super::common::ProfileArgs;
+use super::paths::{Files, write_json_atomic};
+use crate::config::check::finite_number;
 use crate::controllers::build_controller;
-use crate::record::replay::{ReplayDiff, ReplaySummary, replay};
+use crate::record::replay::{ReplayDiff, ReplaySummary, csv_for, replay};
 use crate::runtime::SessionConfig;
 use clap::Args;
 use serde_json::json;
@@ -25,8 +27,8 @@ pub struct ReplayArgs {
     /// Profile (model and torque limit of the replayed controller).
     #[command(flatten)]
     pub profile: ProfileArgs,
-    /// Rows whose torque differs by more than this count as different, N·m.
-    #[arg(long, default_value = "1e-9")]
+    /// Rows whose torque differs by more than this count as different, N·m (finite, ≥ 0).
+    #[arg(long, default_value = "1e-9", value_parser = parse_tolerance, allow_negative_numbers = true)]
     pub tolerance: f64,
     /// Write the summary (and the comparison) as JSON.
     #[arg(long, value_name = "FILE")]
@@ -35,6 +37,14 @@ pub struct ReplayArgs {
 
 /// Run `pendulum replay`.
 pub fn run(a: &ReplayArgs) -> Result<ExitCode, CliError> {
+    let csv = csv_for(&a.file).ok();
+    Files::new()
+        .input("FILE (the recording)", Some(&a.file))
+        .input("the CSV of FILE", csv.as_deref())
+        .profile(&a.profile)
+        .controller("--controller", a.controller.as_deref().unwrap_or("none"))
+        .output("--json", a.json.as_deref())
+        .check()?;
     let controller = match &a.controller {
         Some(name) => {
             let profile = a.profile.load()?;
@@ -49,12 +59,22 @@ pub fn run(a: &ReplayArgs) -> Result<ExitCode, CliError> {
         print_diff(a.controller.as_deref().unwrap_or(""), d);
     }
     if let Some(p) = &a.json {
-        write_json(p, &json!({ "summary": s, "replay": diff, "controller": a.controller }))?;
+        write_json_atomic(p, &json!({ "summary": s, "replay": diff, "controller": a.controller }))?;
     }
     Ok(match diff {
         Some(d) if d.rows_beyond > 0 => ExitCode::FAILURE,
         _ => ExitCode::SUCCESS,
     })
+}
+
+/// A torque tolerance: a finite number ≥ 0, N·m.
+pub fn parse_tolerance(s: &str) -> Result<f64, String> {
+    const ACCEPTED: &str = "(accepted: a finite tolerance 0 ≤ x N·m)";
+    match finite_number(s) {
+        Ok(v) if v >= 0.0 => Ok(v),
+        Ok(_) => Err(format!("'{s}' is negative {ACCEPTED}")),
+        Err(why) => Err(format!("'{s}' {why} {ACCEPTED}")),
+    }
 }
 
 fn print_summary(s: &ReplaySummary) {

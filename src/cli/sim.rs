@@ -6,9 +6,12 @@
 //! summary has `samples`, `final_state` ([θ, θ̇]) and `max_abs_torque_nm`, among others.
 
 use super::CliError;
-use super::common::{ProfileArgs, parse_seconds, parse_state, write_json};
+use super::common::{ProfileArgs, parse_state};
+use super::paths::{Files, write_atomic_with, write_json_atomic};
+use crate::config::check::{finite_number, fmt_sig, range_text};
 use crate::controllers::build_controller;
-use crate::plant::State;
+use crate::plant::{PendulumParams, State};
+use crate::sim::simulate::MAX_STEPS;
 use crate::sim::{Integrator, NoHooks, SimResult, SimSpec, simulate};
 use crate::traj::{Trajectory, write_csv};
 use clap::Args;
@@ -28,11 +31,11 @@ pub struct SimArgs {
     /// Initial state THETA,OMEGA in rad, rad/s (default: the profile's sim.theta0_rad, sim.omega0_rad_s).
     #[arg(long, value_parser = parse_state, allow_hyphen_values = true)]
     pub x0: Option<State>,
-    /// Final time, s (the loop runs while t ≤ tf, as the reference).
-    #[arg(long, default_value = "10", value_parser = parse_seconds)]
+    /// Final time, s (the loop runs while t ≤ tf, as the reference; 0 < tf ≤ 1e6).
+    #[arg(long, default_value = "10", value_parser = parse_tf, allow_negative_numbers = true)]
     pub tf: f64,
-    /// Time step, s.
-    #[arg(long, default_value = "0.01", value_parser = parse_seconds)]
+    /// Time step, s (0.00001 ≤ dt ≤ 0.1, and dt ≤ tf).
+    #[arg(long, default_value = "0.01", value_parser = parse_dt, allow_negative_numbers = true)]
     pub dt: f64,
     /// Integrator: rk4 or euler (default: the profile's).
     #[arg(long)]
@@ -47,14 +50,23 @@ pub struct SimArgs {
 
 /// Run `pendulum sim`.
 pub fn run(a: &SimArgs) -> Result<ExitCode, CliError> {
+    Files::new()
+        .profile(&a.profile)
+        .controller("--controller", &a.controller)
+        .output("--out", a.out.as_deref())
+        .output("--json", a.json.as_deref())
+        .check()?;
+    check_span(a.dt, a.tf)?;
     let profile = a.profile.load()?;
+    check_resolution(&profile.pendulum, &profile.name, a.dt)?;
     let (mut controller, _) = build_controller(&a.controller, &profile).map_err(CliError::input)?;
     let x0 = a.x0.unwrap_or(profile.sim.x0);
     let spec =
         SimSpec { t0_s: 0.0, tf_s: a.tf, dt_s: a.dt, integrator: a.integrator.unwrap_or(profile.sim.integrator) };
     let result = simulate(&profile.pendulum, x0, &spec, controller.as_mut(), &mut NoHooks).map_err(CliError::failed)?;
     if let Some(path) = &a.out {
-        write_csv(path, &to_trajectory(&result)?).map_err(CliError::failed)?;
+        let traj = to_trajectory(&result)?;
+        write_atomic_with(path, |tmp| write_csv(tmp, &traj))?;
     }
     let fin = result.final_state();
     let summary = json!({
@@ -71,7 +83,7 @@ pub fn run(a: &SimArgs) -> Result<ExitCode, CliError> {
         "initial_state_is_first_row": false,
     });
     if let Some(path) = &a.json {
-        write_json(path, &summary)?;
+        write_json_atomic(path, &summary)?;
     }
     println!(
         "{} steps of {} s with '{}' on profile '{}': final θ = {:.6} rad, θ̇ = {:.6} rad/s, max |τ| = {:.4} N·m",
@@ -84,6 +96,65 @@ pub fn run(a: &SimArgs) -> Result<ExitCode, CliError> {
         result.max_abs_torque_nm()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// The accepted step, s (the profile's plant may need a smaller one, see [`check_resolution`]).
+pub const DT_RANGE_S: (f64, f64) = (1e-5, 0.1);
+/// The accepted final time, s.
+pub const TF_MAX_S: f64 = 1e6;
+
+fn seconds(s: &str, what: &str, range: &str, ok: impl Fn(f64) -> bool) -> Result<f64, String> {
+    match finite_number(s) {
+        Ok(v) if ok(v) => Ok(v),
+        Ok(_) => Err(format!("'{s}' is out of range for {what} (accepted: {range})")),
+        Err(why) => Err(format!("'{s}' {why} (accepted for {what}: {range})")),
+    }
+}
+
+/// `--dt`: a finite step in [`DT_RANGE_S`].
+pub fn parse_dt(s: &str) -> Result<f64, String> {
+    let (lo, hi) = DT_RANGE_S;
+    seconds(s, "the time step", &range_text((lo, false), (hi, false), "s"), |v| (lo..=hi).contains(&v))
+}
+
+/// `--tf`: a finite final time, 0 < tf ≤ [`TF_MAX_S`].
+pub fn parse_tf(s: &str) -> Result<f64, String> {
+    seconds(s, "the final time", &range_text((0.0, true), (TF_MAX_S, false), "s"), |v| v > 0.0 && v <= TF_MAX_S)
+}
+
+/// The step must fit in the span at least once, and the run within [`MAX_STEPS`].
+fn check_span(dt: f64, tf: f64) -> Result<(), CliError> {
+    if dt > tf {
+        return Err(CliError::Input(format!(
+            "--dt {dt} is longer than --tf {tf} (accepted: dt ≤ tf, so the run has at least one step)"
+        )));
+    }
+    let steps = tf / dt;
+    if steps > MAX_STEPS as f64 {
+        return Err(CliError::Input(format!(
+            "--tf {tf} / --dt {dt} is {steps:.3e} steps (accepted: at most {MAX_STEPS} steps in one offline run)"
+        )));
+    }
+    Ok(())
+}
+
+/// The step must resolve the plant: `dt·ω ≤ 0.5` with `ω = √(m·g·l/J)` the small-angle
+/// natural frequency (about 12 steps per period), and `dt·b/J ≤ 1` (the viscous time
+/// constant). A coarser step makes both integrators blow up or turn the run into noise.
+pub fn check_resolution(p: &PendulumParams, profile: &str, dt: f64) -> Result<(), CliError> {
+    let omega = (p.mgl() / p.inertia_kgm2).sqrt();
+    let rate = p.damping_nms / p.inertia_kgm2;
+    let max_dt = (0.5 / omega).min(1.0 / rate);
+    if dt <= max_dt {
+        return Ok(());
+    }
+    Err(CliError::Input(format!(
+        "--dt {dt} s is too coarse for profile '{profile}': its natural frequency √(m·g·l/J) is {} rad/s and \
+         its damping rate b/J {} 1/s (accepted: dt ≤ {} s, i.e. dt·ω ≤ 0.5 and dt·b/J ≤ 1)",
+        fmt_sig(omega),
+        fmt_sig(rate),
+        fmt_sig(max_dt)
+    )))
 }
 
 /// The run as a trajectory (rows after each step).

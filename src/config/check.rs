@@ -49,12 +49,7 @@ pub fn number(
     if ok {
         return Ok(v);
     }
-    let range = format!(
-        "{lo} {} x {} {hi}{}",
-        if lo_open { "<" } else { "≤" },
-        if hi_open { "<" } else { "≤" },
-        with_unit(unit)
-    );
+    let range = range_text((lo, lo_open), (hi, hi_open), unit);
     let what = if v.is_finite() { "is out of range" } else { "is not a finite number" };
     Err(invalid(loc, field, f, format!("{what} (accepted: {range})")))
 }
@@ -78,4 +73,73 @@ pub fn integer(
 
 fn with_unit(unit: &str) -> String {
     if unit.is_empty() { String::new() } else { format!(" {unit}") }
+}
+
+/// `text` as a finite `f64`, or why not: not a number, not finite (`nan`, `inf`), or beyond
+/// the `f64` range (`1e309`, which Rust reads as infinity).
+pub fn finite_number(text: &str) -> Result<f64, &'static str> {
+    let t = text.trim();
+    match t.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(v) if v.is_nan() || t.to_ascii_lowercase().contains("inf") => Err("is not a finite number"),
+        Ok(_) => Err("is out of the f64 range (|x| ≤ 1.8e308)"),
+        Err(_) => Err("is not a number"),
+    }
+}
+
+/// A bound for a message: as written when short (`0.1`, `86400`, `0.00001`), otherwise in
+/// exponent form (`1e-300`, `1.7976931348623157e308`), never a 300-digit number.
+pub fn fmt_bound(x: f64) -> String {
+    crate::traj::numfmt::fmt_short(x)
+}
+
+/// `x` with 4 significant digits: `7.497`, `0.06670`, `1.000e-5`, `3.162e6`.
+pub fn fmt_sig(x: f64) -> String {
+    let a = x.abs();
+    if !(1e-3..1e6).contains(&a) {
+        return if a == 0.0 { "0".into() } else { format!("{x:.3e}") };
+    }
+    let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
+/// The accepted range `lo ≤ x ≤ hi` (`<` for open ends) with its unit; an upper bound of
+/// `f64::MAX` (or infinity) is written as "no upper bound", and both ends open as "any
+/// finite number".
+pub fn range_text((lo, lo_open): (f64, bool), (hi, hi_open): (f64, bool), unit: &str) -> String {
+    let lo_op = if lo_open { "<" } else { "≤" };
+    if lo <= -f64::MAX && hi >= f64::MAX {
+        return format!("any finite number{}", with_unit(unit));
+    }
+    if hi >= f64::MAX {
+        let op = if lo_open { ">" } else { "≥" };
+        return format!("x {op} {}{}, no upper bound", fmt_bound(lo), with_unit(unit));
+    }
+    let hi_op = if hi_open { "<" } else { "≤" };
+    format!("{} {lo_op} x {hi_op} {}{}", fmt_bound(lo), fmt_bound(hi), with_unit(unit))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_and_bounds_read_well() {
+        assert_eq!(finite_number(" 2.5 "), Ok(2.5));
+        assert_eq!(finite_number("1e309"), Err("is out of the f64 range (|x| ≤ 1.8e308)"));
+        assert_eq!(finite_number("-inf"), Err("is not a finite number"));
+        assert_eq!(finite_number("NaN"), Err("is not a finite number"));
+        assert_eq!(finite_number("x"), Err("is not a number"));
+        assert_eq!(fmt_sig(7.49661), "7.497");
+        assert_eq!(fmt_sig(0.0667), "0.06670");
+        assert_eq!(fmt_sig(1e-5), "1.000e-5");
+        assert_eq!(fmt_sig(1234.5678), "1235");
+        assert_eq!(fmt_bound(0.1), "0.1");
+        assert_eq!(fmt_bound(1e-5), "0.00001");
+        assert_eq!(fmt_bound(1e9), "1000000000");
+        assert_eq!(fmt_bound(1e-300), "1e-300");
+        assert_eq!(fmt_bound(-f64::MAX), "-1.7976931348623157e308");
+        assert_eq!(range_text((0.0, true), (f64::MAX, false), "N·m"), "x > 0 N·m, no upper bound");
+        assert_eq!(range_text((1e-5, false), (0.1, false), "s"), "0.00001 ≤ x ≤ 0.1 s");
+    }
 }

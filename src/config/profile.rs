@@ -278,6 +278,16 @@ fn validate_model(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<&'static MotorSpec,
 const OPEN: bool = true;
 const CLOSED: bool = false;
 
+/// The smallest pendulum the plant model accepts: below these the dynamics divide by almost
+/// nothing (a mass of 5e-324 kg turns the state into NaN within one step).
+pub const MIN_MASS_KG: f64 = 1e-3;
+/// Smallest `pendulum.length_m`, m.
+pub const MIN_LENGTH_M: f64 = 1e-3;
+/// Smallest `pendulum.gravity_m_s2`, m/s² (the Moon has 1.6).
+pub const MIN_GRAVITY_M_S2: f64 = 0.1;
+/// Smallest inertia, given or m·l², kg·m².
+pub const MIN_INERTIA_KGM2: f64 = 1e-6;
+
 fn validate_pendulum(
     ctx: &Ctx<'_>,
     raw: &RawProfile,
@@ -288,11 +298,11 @@ fn validate_pendulum(
         let name = format!("pendulum.{field}");
         number(ctx, &name, required(ctx, &name, f, unit)?, lo, hi, unit)
     };
-    let mass = num("mass_kg", &p.mass_kg, (0.0, OPEN), (100.0, CLOSED), "kg")?;
-    let length = num("length_m", &p.length_m, (0.0, OPEN), (10.0, CLOSED), "m")?;
+    let mass = num("mass_kg", &p.mass_kg, (MIN_MASS_KG, CLOSED), (100.0, CLOSED), "kg")?;
+    let length = num("length_m", &p.length_m, (MIN_LENGTH_M, CLOSED), (10.0, CLOSED), "m")?;
     let damping = num("damping_nms", &p.damping_nms, (0.0, CLOSED), (100.0, CLOSED), "N·m·s/rad")?;
     let coulomb = num("coulomb_nm", &p.coulomb_nm, (0.0, CLOSED), (100.0, CLOSED), "N·m")?;
-    let gravity = num("gravity_m_s2", &p.gravity_m_s2, (0.0, OPEN), (100.0, CLOSED), "m/s²")?;
+    let gravity = num("gravity_m_s2", &p.gravity_m_s2, (MIN_GRAVITY_M_S2, CLOSED), (100.0, CLOSED), "m/s²")?;
     let limit_field = required(ctx, "pendulum.torque_limit_nm", &p.torque_limit_nm, "N·m")?;
     let limit = number(ctx, "pendulum.torque_limit_nm", limit_field, (0.0, OPEN), (f64::MAX, CLOSED), "N·m")?;
     if limit > spec.peak_torque_nm {
@@ -305,8 +315,25 @@ fn validate_pendulum(
         ));
     }
     let inertia = match &p.inertia_kgm2 {
-        Some(f) => Some(number(ctx, "pendulum.inertia_kgm2", f, (0.0, OPEN), (100.0, CLOSED), "kg·m²")?),
-        None => None,
+        Some(f) => Some(number(ctx, "pendulum.inertia_kgm2", f, (MIN_INERTIA_KGM2, CLOSED), (100.0, CLOSED), "kg·m²")?),
+        None => {
+            let point_mass = mass * length * length;
+            if point_mass < MIN_INERTIA_KGM2 {
+                // `length_m` is present: `num` above required it.
+                let f = required(ctx, "pendulum.length_m", &p.length_m, "m")?;
+                return Err(invalid(
+                    ctx,
+                    "pendulum.length_m",
+                    f,
+                    format!(
+                        "with mass {mass} kg gives the point-mass inertia m·l² = {} kg·m², too small \
+                         (accepted: m·l² ≥ {MIN_INERTIA_KGM2:e} kg·m², or give pendulum.inertia_kgm2)",
+                        super::check::fmt_sig(point_mass)
+                    ),
+                ));
+            }
+            None
+        }
     };
     Ok((PendulumParams::new(mass, length, damping, coulomb, gravity, inertia, limit), inertia))
 }

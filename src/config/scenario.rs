@@ -21,7 +21,7 @@
 //! final_state = { state = [3.141592653589793, 0.0], pos_tol_rad = 0.1, vel_tol_rad_s = 0.5 }
 //! ```
 //! Unknown keys, wrong types and out-of-range values are rejected with `file:line:column`,
-//! the field and the accepted range, like profiles.
+//! the field and the accepted range, like profiles; so is a scenario without any assertion.
 
 use super::check::{invalid, number};
 use super::error::ConfigError;
@@ -197,7 +197,7 @@ impl Scenario {
             }
             None => Vec::new(),
         };
-        Ok(Scenario {
+        let sc = Scenario {
             name: raw.name.as_ref().map_or_else(
                 || path.file_stem().map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned()),
                 |n| n.get_ref().clone(),
@@ -215,7 +215,17 @@ impl Scenario {
                 .map_or(Ok(600.0), |f| number(&loc, "max_duration_s", f, (0.0, true), (86_400.0, false), "s"))?,
             steps,
             asserts: asserts(&loc, raw.asserts.as_ref())?,
-        })
+        };
+        if sc.asserts == Asserts::default() {
+            return Err(ConfigError::Missing {
+                path: src.name.clone(),
+                field: "assert".into(),
+                hint: "at least one assertion in [assert]: max_abs_torque_nm, upright_by, no_trips = true, trip or \
+                       final_state; a scenario without one would pass whatever the session does"
+                    .into(),
+            });
+        }
+        Ok(sc)
     }
 }
 

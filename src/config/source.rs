@@ -40,11 +40,53 @@ impl SourceText {
         format!("{}:{line}:{col}", self.name)
     }
 
-    /// Parse into a serde type; errors carry `name:line:column`.
+    /// Parse into a serde type; errors carry `name:line:column`, and the two TOML errors
+    /// that do not say which key they mean (a duplicate key, a number beyond the `f64`
+    /// range) name it.
     pub fn parse<T: serde::de::DeserializeOwned>(&self) -> Result<T, ConfigError> {
         toml::from_str(&self.text).map_err(|e| {
             let location = e.span().map_or_else(|| self.name.clone(), |s| self.locate(&s));
-            ConfigError::Parse { location, message: e.message().trim().to_string() }
+            let message = e.message().trim().to_string();
+            let message = e.span().and_then(|s| self.explain(&message, &s)).unwrap_or(message);
+            ConfigError::Parse { location, message }
+        })
+    }
+
+    /// A clearer message for the TOML errors that leave out the key.
+    fn explain(&self, message: &str, span: &Range<usize>) -> Option<String> {
+        let token = self.text.get(span.clone())?.trim();
+        if message.starts_with("duplicate key") {
+            let (key, header) = self.key_path_at(span.start)?;
+            return Some(if header {
+                format!("duplicate table [{key}] (a table may be defined only once)")
+            } else {
+                format!("duplicate key '{key}' (a key may be set only once)")
+            });
+        }
+        if message.contains("number overflowed") {
+            let (key, _) = self.key_path_at(span.start)?;
+            return Some(format!(
+                "'{key}' = {token} is out of the f64 range (accepted: finite numbers, |x| ≤ 1.8e308)"
+            ));
+        }
+        None
+    }
+
+    /// The dotted key of the line holding `offset` (with its table header), and whether the
+    /// line is a table header itself.
+    fn key_path_at(&self, offset: usize) -> Option<(String, bool)> {
+        let start = self.text[..offset.min(self.text.len())].rfind('\n').map_or(0, |i| i + 1);
+        let line = self.text[start..].lines().next()?.trim();
+        let clean = |k: &str| k.split('.').map(|p| p.trim().trim_matches(['"', '\''])).collect::<Vec<_>>().join(".");
+        if let Some(h) = line.strip_prefix('[') {
+            let name = h.trim_start_matches('[').split(']').next()?;
+            return Some((clean(name), true));
+        }
+        let key = clean(line.split('=').next()?);
+        let header = self.text[..start].lines().rev().map(str::trim).find(|l| l.starts_with('['));
+        Some(match header.and_then(|h| h.trim_start_matches('[').split(']').next()) {
+            Some(section) => (format!("{}.{key}", clean(section)), false),
+            None => (key, false),
         })
     }
 }
@@ -60,5 +102,23 @@ mod tests {
         assert_eq!(s.line_col(6), (2, 1));
         assert_eq!(s.line_col(11), (2, 6));
         assert_eq!(s.locate(&(11..12)), "f.toml:2:6");
+    }
+
+    #[test]
+    fn duplicate_keys_and_overflowing_numbers_are_named() {
+        let err = |text: &str| SourceText::inline("f.toml", text).parse::<toml::Table>().unwrap_err().to_string();
+        assert_eq!(
+            err("[pendulum]\nmass_kg = 1\nmass_kg = 2\n"),
+            "f.toml:3:1: duplicate key 'pendulum.mass_kg' (a key may be set only once)"
+        );
+        assert_eq!(
+            err("[a]\nx = 1\n[a]\ny = 2\n"),
+            "f.toml:3:2: duplicate table [a] (a table may be defined only once)"
+        );
+        assert_eq!(err("a.x = 1\na.x = 2\n"), "f.toml:2:3: duplicate key 'a.x' (a key may be set only once)");
+        assert_eq!(
+            err("[pendulum]\nmass_kg = -1e400\n"),
+            "f.toml:2:11: 'pendulum.mass_kg' = -1e400 is out of the f64 range (accepted: finite numbers, |x| ≤ 1.8e308)"
+        );
     }
 }

@@ -176,7 +176,10 @@ pub(crate) fn check_range(field: &'static str, v: f64, lo: f64, hi: f64) -> Resu
         Err(PlanError::BadSetting {
             field,
             value: v.to_string(),
-            reason: format!("is out of range (accepted: {lo} ≤ x ≤ {hi})"),
+            reason: format!(
+                "is out of range (accepted: {})",
+                crate::config::check::range_text((lo, false), (hi, false), "")
+            ),
         })
     }
 }

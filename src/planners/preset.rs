@@ -193,8 +193,7 @@ impl PlanPreset {
         let mut raw: RawPlan = src.parse()?;
         let mut from_override = HashMap::new();
         for o in overrides {
-            let patch: RawPlan = toml::from_str(&format!("{} = {}", o.key, o.value))
-                .or_else(|_| toml::from_str(&format!("{} = {}", o.key, toml::Value::String(o.value.clone()))))
+            let patch: RawPlan = toml::from_str(&format!("{} = {}", o.key, o.value_text()?))
                 .map_err(|e| ConfigError::BadOverride { text: o.text.clone(), reason: e.message().trim().into() })?;
             for key in raw.merge(patch) {
                 from_override.insert(key, o.text.clone());

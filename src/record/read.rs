@@ -4,10 +4,12 @@
 //! (or `tau`); every other column of [`super::csv_sink::HEADER`] is optional and read by
 //! name, unknown columns are ignored (the reference's plotting scripts do the same). A last
 //! line without its newline is what a killed writer leaves behind: it is skipped and counted
-//! in [`RecordingReader::partial_lines`], not reported as an error. Rows stream one at a time,
+//! in [`RecordingReader::partial_lines`], not reported as an error. Numbers must be finite and
+//! time must not go backwards; either is an error naming the file and line. Rows stream one at a time,
 //! so a 10-minute 4 kHz recording never sits in memory.
 
 use super::RecordError;
+use crate::traj::numfmt::fmt_short;
 use std::fs::File;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
@@ -61,6 +63,8 @@ pub struct RecordingReader {
     required: [usize; 4],
     optional: [Option<usize>; 8],
     n_fields: usize,
+    names: Vec<String>,
+    last_time_s: Option<f64>,
     /// Lines without a final newline that were skipped (0 or 1).
     pub partial_lines: u64,
 }
@@ -78,6 +82,8 @@ impl RecordingReader {
             required: [0; 4],
             optional: [None; 8],
             n_fields: 0,
+            names: Vec::new(),
+            last_time_s: None,
             partial_lines: 0,
         };
         let header = r.next_line()?.ok_or_else(|| r.bad(1, "empty file (expected a header line)".into()))?;
@@ -95,6 +101,7 @@ impl RecordingReader {
             *slot = names.iter().position(|n| n == want);
         }
         r.n_fields = names.len();
+        r.names = names;
         Ok(r)
     }
 
@@ -133,13 +140,31 @@ impl RecordingReader {
             return Err(self.bad(line, format!("{} fields, the header has {}", fields.len(), self.n_fields)));
         }
         let num = |i: usize| -> Result<f64, RecordError> {
-            fields[i].parse::<f64>().map_err(|_| self.bad(line, format!("'{}' is not a number", fields[i])))
+            let v = fields[i].parse::<f64>().map_err(|_| self.bad(line, format!("'{}' is not a number", fields[i])))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(self.bad(line, format!("column '{}' value '{}' is not finite", self.names[i], fields[i])))
+            }
         };
         let opt_num = |k: usize| self.optional[k].map(num).transpose();
         let opt_text = |k: usize| self.optional[k].map(|i| fields[i].to_string()).filter(|s| !s.is_empty());
-        Ok(Some(RecordedRow {
+        let time_s = num(self.required[0])?;
+        if let Some(prev) = self.last_time_s
+            && time_s < prev
+        {
+            return Err(self.bad(
+                line,
+                format!(
+                    "time {} s is before the previous row's {} s (a recording's time never goes backwards)",
+                    fmt_short(time_s),
+                    fmt_short(prev)
+                ),
+            ));
+        }
+        let row = RecordedRow {
             line,
-            time_s: num(self.required[0])?,
+            time_s,
             pos_rad: num(self.required[1])?,
             vel_rad_s: num(self.required[2])?,
             torque_nm: num(self.required[3])?,
@@ -151,7 +176,9 @@ impl RecordingReader {
             fault: opt_text(5),
             controller: opt_text(6),
             tick: opt_num(7)?.map(|t| t as u64),
-        }))
+        };
+        self.last_time_s = Some(time_s);
+        Ok(Some(row))
     }
 }
 

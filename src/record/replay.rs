@@ -140,6 +140,11 @@ pub fn replay(
     controller: Option<(Box<dyn Controller>, CommandGains)>,
     tolerance_nm: f64,
 ) -> Result<(ReplaySummary, Option<ReplayDiff>), RecordError> {
+    if !(tolerance_nm.is_finite() && tolerance_nm >= 0.0) {
+        return Err(RecordError::Format(format!(
+            "tolerance {tolerance_nm} N·m is not a finite number ≥ 0 (accepted: 0 ≤ x < ∞ N·m)"
+        )));
+    }
     let csv = csv_for(path)?;
     let mut reader = RecordingReader::open(&csv)?;
     let mut s = ReplaySummary { file: csv.display().to_string(), ..ReplaySummary::default() };

@@ -4,7 +4,9 @@
 //! `time,position,velocity,torque` (measured data) — plus the aliases in
 //! [`ACCEPTED_COLUMNS`](super::ACCEPTED_COLUMNS), in any column order, case-insensitive, with
 //! spaces around fields. Values may use any Rust `f64` syntax (`1`, `.5`, `2e-3`,
-//! `1.000000000000000021e-02`). Every rejection is a [`TrajError`] naming `file:line`.
+//! `1.000000000000000021e-02`). A file also has to be a physical trajectory: at least
+//! [`MIN_ROWS`] rows, times ≥ 0 that increase by at least [`MIN_STEP_S`], torques within
+//! ±[`MAX_ABS_TORQUE_NM`]. Every rejection is a [`TrajError`] naming `file:line`.
 //!
 //! Writing always produces `time,pos,vel,torque` with numbers formatted like numpy's
 //! `np.savetxt` default `%.18e`, so re-writing a numpy-written file is byte-identical.
@@ -17,6 +19,13 @@ use csv::{ReaderBuilder, StringRecord, Trim};
 use super::error::{Location, TrajError};
 use super::numfmt::write_e18;
 use super::trajectory::{COLUMN_NAMES, Trajectory};
+
+/// A trajectory file has at least this many data rows (sampling needs a segment).
+pub const MIN_ROWS: usize = 2;
+/// The smallest time step between rows of a file, s (10× finer than any controller samples).
+pub const MIN_STEP_S: f64 = 1e-6;
+/// The largest |torque| in a file, N·m (two orders above any pendulum motor's peak).
+pub const MAX_ABS_TORQUE_NM: f64 = 1000.0;
 
 /// Header names (compared ASCII case-insensitively) and the quantity each maps to
 /// (index into `[time, pos, vel, torque]`).
@@ -53,7 +62,8 @@ pub fn read_csv(path: impl AsRef<Path>) -> Result<Trajectory, TrajError> {
 /// [`TrajError::EmptyFile`], [`TrajError::MissingHeader`], [`TrajError::MissingColumn`],
 /// [`TrajError::UnknownColumn`], [`TrajError::DuplicateColumn`], [`TrajError::RaggedRow`],
 /// [`TrajError::BadNumber`], [`TrajError::NotFinite`], [`TrajError::NonIncreasingTime`],
-/// [`TrajError::NoDataRows`] or [`TrajError::Malformed`].
+/// [`TrajError::NegativeTime`], [`TrajError::StepTooSmall`], [`TrajError::TorqueOutOfRange`],
+/// [`TrajError::NoDataRows`], [`TrajError::TooFewRows`] or [`TrajError::Malformed`].
 pub fn parse_csv(text: &str, source_name: &str) -> Result<Trajectory, TrajError> {
     let at = |line: u64| Location::Line { source_name: source_name.to_owned(), line };
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -76,21 +86,47 @@ pub fn parse_csv(text: &str, source_name: &str) -> Result<Trajectory, TrajError>
     while reader.read_record(&mut record).map_err(malformed)? {
         let line = line_of(&record);
         let row = header.parse_row(&record, || at(line))?;
-        if let Some(&prev_time_s) = columns[0].last()
-            && row[0] <= prev_time_s
-        {
-            return Err(TrajError::NonIncreasingTime { at: at(line), prev_time_s, time_s: row[0] });
-        }
+        check_row(&row, columns[0].last().copied(), || at(line), &header.names[3], &record[header.field_of[3]])?;
         for (column, value) in columns.iter_mut().zip(row) {
             column.push(value);
         }
     }
-    if columns[0].is_empty() {
-        return Err(TrajError::NoDataRows { at: at(header_line) });
+    match columns[0].len() {
+        0 => return Err(TrajError::NoDataRows { at: at(header_line) }),
+        rows if rows < MIN_ROWS => return Err(TrajError::TooFewRows { at: at(header_line), rows, min: MIN_ROWS }),
+        _ => {}
     }
     let [time_s, pos_rad, vel_rad_s, torque_nm] = columns;
     // Every row was checked above, so this cannot fail; kept as the single source of truth.
     Trajectory::new(time_s, pos_rad, vel_rad_s, torque_nm)
+}
+
+/// The file bounds of one row `[time, pos, vel, torque]` after the row before it (at `prev`).
+fn check_row(
+    row: &[f64; 4],
+    prev: Option<f64>,
+    at: impl Fn() -> Location,
+    torque_name: &str,
+    torque_text: &str,
+) -> Result<(), TrajError> {
+    let time_s = row[0];
+    if time_s < 0.0 {
+        return Err(TrajError::NegativeTime { at: at(), time_s });
+    }
+    if let Some(prev_time_s) = prev {
+        if time_s <= prev_time_s {
+            return Err(TrajError::NonIncreasingTime { at: at(), prev_time_s, time_s });
+        }
+        let step_s = time_s - prev_time_s;
+        if step_s < MIN_STEP_S {
+            return Err(TrajError::StepTooSmall { at: at(), prev_time_s, time_s, step_s, min_s: MIN_STEP_S });
+        }
+    }
+    if row[3].abs() > MAX_ABS_TORQUE_NM {
+        let (column, value) = (torque_name.to_owned(), torque_text.to_owned());
+        return Err(TrajError::TorqueOutOfRange { at: at(), column, value, max_nm: MAX_ABS_TORQUE_NM });
+    }
+    Ok(())
 }
 
 /// 1-based line number where `record` starts.
@@ -308,9 +344,9 @@ mod tests {
         assert_eq!(t.pos_rad(), &[1e-3, 0.0]);
         assert_eq!(t.vel_rad_s(), &[0.5, 2.0]);
         assert_eq!(t.torque_nm(), &[-1.0, 2.5]);
-        let t = parse_csv("time, pos, vel, tau\n0,1,2,3\n", "x.csv").unwrap();
+        let t = parse_csv("time, pos, vel, tau\n0,1,2,3\n1,1,2,3\n", "x.csv").unwrap();
         assert_eq!(t.row(0).torque_nm, 3.0);
-        let t = parse_csv("des_time,des_pos,des_vel,des_tau\n0,1,2,3", "x.csv").unwrap();
+        let t = parse_csv("des_time,des_pos,des_vel,des_tau\n0,0,0,0\n1,1,2,3", "x.csv").unwrap();
         assert_eq!(t.final_state(), (1.0, 2.0));
     }
 
@@ -385,6 +421,27 @@ mod tests {
         assert_eq!(msg, "x.csv:4: time 0.25 s is not after previous time 0.5 s (time must strictly increase)");
         let msg = err("time,pos,vel,torque\n0,0,0,0\n0,0,0,0\n");
         assert!(msg.starts_with("x.csv:3: time 0 s is not after previous time 0 s"), "{msg}");
+    }
+
+    #[test]
+    fn error_not_a_physical_trajectory() {
+        assert_eq!(
+            err("time,pos,vel,torque\n0,0,0,0\n"),
+            "x.csv:1: 1 data row, a trajectory file needs at least 2 (accepted: ≥ 2 rows)"
+        );
+        assert_eq!(
+            err("time,pos,vel,torque\n-1,0,0,0\n0,0,0,0\n"),
+            "x.csv:2: time -1 s is negative (accepted: times ≥ 0 s)"
+        );
+        assert_eq!(
+            err("time,pos,vel,torque\n0,0,0,0\n1e-300,0,0,0\n"),
+            "x.csv:3: time 1e-300 s is only 1e-300 s after previous time 0 s (accepted: steps ≥ 1e-6 s)"
+        );
+        assert_eq!(
+            err("time,pos,vel,tau\n0,0,0,0\n1,0,0,-1e308\n"),
+            "x.csv:3: column 'tau' value '-1e308' is out of range (accepted: |τ| ≤ 1000 N·m)"
+        );
+        parse_csv("time,pos,vel,torque\n0,0,0,-1000\n0.000001,0,0,1000\n", "x.csv").unwrap();
     }
 
     #[test]

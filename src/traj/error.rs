@@ -4,6 +4,7 @@
 //! diagnostics, e.g. `data/x.csv:7: column 'vel' value 'nan' is not finite`. Errors from
 //! [`Trajectory::new`](super::Trajectory::new) carry a 0-based row index instead.
 
+use super::numfmt::fmt_short;
 use std::fmt;
 use std::path::PathBuf;
 
@@ -124,8 +125,9 @@ pub enum TrajError {
     },
     /// Time does not strictly increase from one row to the next.
     #[error(
-        "{at}: time {time_s} s is not after previous time {prev_time_s} s \
-             (time must strictly increase)"
+        "{at}: time {} s is not after previous time {} s (time must strictly increase)",
+        fmt_short(*.time_s),
+        fmt_short(*.prev_time_s)
     )]
     NonIncreasingTime {
         /// The offending line or row.
@@ -140,6 +142,55 @@ pub enum TrajError {
     NoDataRows {
         /// The header line.
         at: Location,
+    },
+    /// A file with fewer rows than a trajectory needs.
+    #[error("{at}: {rows} data row, a trajectory file needs at least {min} (accepted: ≥ {min} rows)")]
+    TooFewRows {
+        /// The header line.
+        at: Location,
+        /// Data rows found.
+        rows: usize,
+        /// Rows required.
+        min: usize,
+    },
+    /// A negative time in a file.
+    #[error("{at}: time {} s is negative (accepted: times ≥ 0 s)", fmt_short(*.time_s))]
+    NegativeTime {
+        /// The offending line.
+        at: Location,
+        /// The time, s.
+        time_s: f64,
+    },
+    /// Two rows closer in time than any sampled trajectory has them.
+    #[error(
+        "{at}: time {} s is only {} s after previous time {} s (accepted: steps ≥ {min_s:e} s)",
+        fmt_short(*.time_s),
+        fmt_short(*.step_s),
+        fmt_short(*.prev_time_s)
+    )]
+    StepTooSmall {
+        /// The offending line.
+        at: Location,
+        /// Time of the previous row, s.
+        prev_time_s: f64,
+        /// Time of this row, s.
+        time_s: f64,
+        /// The difference, s.
+        step_s: f64,
+        /// The smallest accepted step, s.
+        min_s: f64,
+    },
+    /// A torque no pendulum actuator delivers.
+    #[error("{at}: column '{column}' value '{value}' is out of range (accepted: |τ| ≤ {max_nm} N·m)")]
+    TorqueOutOfRange {
+        /// The offending line.
+        at: Location,
+        /// Column name as written in the header.
+        column: String,
+        /// The field text.
+        value: String,
+        /// The bound, N·m.
+        max_nm: f64,
     },
     /// The CSV reader rejected the input (should not happen for UTF-8 text).
     #[error("{at}: malformed CSV: {detail}")]

@@ -26,6 +26,13 @@ impl Write for StackBuf {
     }
 }
 
+/// `x` for a message: as Rust writes it when that is short (`0.25`, `86400`, `0.00001`),
+/// otherwise in exponent form (`1e-300`, `1.7976931348623157e308`), never 300 digits.
+pub fn fmt_short(x: f64) -> String {
+    let plain = format!("{x}");
+    if plain.len() <= 12 { plain } else { format!("{x:e}") }
+}
+
 /// Writes `x` exactly as C's `printf("%.18e", x)` / numpy's `np.savetxt` default would,
 /// e.g. `1.000000000000000021e-02`, `-1.457236591136279458e-03`, `0.000000000000000000e+00`.
 ///

@@ -68,7 +68,7 @@ fn bad_input_is_named_and_exits_2() {
         (vec!["sim", "--set", "pendulum.mass"], "expected section.key=VALUE"),
         (vec!["sim", "--controller", "nope"], "no controller preset 'nope'"),
         (vec!["sim", "--x0", "abc"], "is not THETA,OMEGA"),
-        (vec!["sim", "--dt", "0"], "is not a duration"),
+        (vec!["sim", "--dt", "0"], "is out of range for the time step"),
         (vec!["sim", "--integrator", "midpoint"], "unknown integrator 'midpoint'"),
         (vec!["sim", "--profile", "/nonexistent.toml"], "/nonexistent.toml: cannot read"),
     ] {

@@ -8,6 +8,7 @@ mod closed_loop;
 mod console;
 mod fixtures;
 mod golden;
+mod inputs;
 mod planners;
 mod profiles;
 mod record;
