@@ -273,6 +273,12 @@ impl Runner {
         }
     }
 
+    /// The sample after the shutdown (zero torque sent, motor disabled): the last row of every
+    /// recording, so the stop is recorded however the session ended.
+    pub(super) fn final_sample(&self) -> Telemetry {
+        Telemetry { motor_enabled: self.motor_enabled, ..self.sample(&TickTiming::default()) }
+    }
+
     fn sample(&self, timing: &TickTiming) -> Telemetry {
         let m = &self.last;
         let c = &self.pending;

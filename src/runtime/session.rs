@@ -248,7 +248,7 @@ fn run_loop(
             *slot = acc.snapshot(started.elapsed().as_secs_f64());
         }
     }
-    finish(runner, acc, last, started, &shared)
+    finish(runner, acc, last, started, &shared, recorder.as_ref())
 }
 
 fn finish(
@@ -257,11 +257,23 @@ fn finish(
     mut last: Telemetry,
     started: Instant,
     shared: &Shared,
+    recorder: Option<&SyncSender<Telemetry>>,
 ) -> SessionReport {
     let shutdown_ok = catch_unwind(AssertUnwindSafe(|| runner.shutdown())).is_ok();
     if !shutdown_ok {
         // The motor code itself panics: one last attempt to leave motor mode.
         let _ = catch_unwind(AssertUnwindSafe(|| runner.motor.disable()));
+    }
+    // The stop is recorded whichever way the loop ended (a Quit right after a trip leaves no
+    // tick to sample it): one last sample with the latched state and the motor's final mode.
+    // Off the tick path, so it may wait for room in the recorder's queue.
+    if let Some(tx) = recorder
+        && let Ok(s) = catch_unwind(AssertUnwindSafe(|| runner.final_sample()))
+    {
+        let s = Telemetry { motor_enabled: !shutdown_ok || runner.motor_enabled, ..s };
+        if s.tick >= last.tick {
+            let _ = tx.send(s);
+        }
     }
     let stats = acc.snapshot(started.elapsed().as_secs_f64());
     *shared.stats.lock().unwrap_or_else(PoisonError::into_inner) = stats;

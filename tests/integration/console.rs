@@ -143,7 +143,14 @@ fn killing_the_terminal_mid_run_disables_the_motor() {
     let dir = tempfile::tempdir().unwrap();
     let sum = dir.path().join("summary.json");
     let err = dir.path().join("stderr.txt");
-    let cmd = format!("{} console --summary {} 2>{}", env!("CARGO_BIN_EXE_pendulum"), sum.display(), err.display());
+    let csv = dir.path().join("s.csv");
+    let cmd = format!(
+        "{} console --summary {} --csv {} 2>{}",
+        env!("CARGO_BIN_EXE_pendulum"),
+        sum.display(),
+        csv.display(),
+        err.display()
+    );
     let Some(t) = Tmux::start("console::killing_the_terminal_mid_run_disables_the_motor", &cmd) else { return };
     t.wait("the console", 20, |s| s.contains("DISARMED"));
     t.keys(&["a", "s"]);
@@ -154,6 +161,13 @@ fn killing_the_terminal_mid_run_disables_the_motor() {
     let fault = s["fault"].as_str().unwrap_or_default().to_string();
     assert!(fault == "signal" || fault == "estop", "latched as an e-stop: {s}");
     assert_eq!(s["last_command_torque_nm"], 0.0);
+    // The recording ends with the stop: the latched state and the motor disabled.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let last: Vec<&str> = text.lines().last().unwrap().split(',').collect();
+    assert_eq!(last[col("state")], "estop", "{last:?}");
+    assert_eq!(last[col("motor_enabled")], "0", "the last row shows the motor disabled: {last:?}");
 }
 
 #[test]

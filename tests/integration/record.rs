@@ -61,7 +61,7 @@ fn rrd_reads_back_with_the_rerun_sdk() {
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(summary["recording"]["dropped_samples"], 0);
     let n = summary["samples"].as_u64().unwrap();
-    assert_eq!(n, 1004, "arm, start, 1000 running ticks, stop, disarm");
+    assert_eq!(n, 1005, "arm, start, 1000 running ticks, stop, disarm, and the final disabled sample");
     let (rows, partial) = read_rows(&csv);
     assert_eq!((rows.len() as u64, partial), (n, 0));
     let Some(python) = rerun_python("record::rrd_reads_back_with_the_rerun_sdk") else { return };
@@ -148,7 +148,7 @@ fn csv_has_the_reference_format() {
     }
     // The first four columns are a data_measured.csv the trajectory reader accepts as is.
     let t = pendulum::traj::parse_csv(&reference_text, "r.csv").unwrap();
-    assert_eq!(t.len(), 204);
+    assert_eq!(t.len(), 205, "204 ticks and the final sample after the disable");
 }
 
 #[test]
@@ -232,7 +232,7 @@ fn rerun_connect_streams_to_a_live_server_and_survives_a_dead_one() {
     let o = pendulum(&[&args[..], &["--rerun-connect", &dead]].concat());
     assert!(o.status.success(), "{}", text(&o));
     assert!(t0.elapsed() < Duration::from_secs(20), "a dead viewer must not stall the run");
-    assert_eq!(read_rows(&csv).0.len(), 204);
+    assert_eq!(read_rows(&csv).0.len(), 205);
     let Some(python) = rerun_python("record::rerun_connect_streams_to_a_live_server_and_survives_a_dead_one") else {
         return;
     };
@@ -262,5 +262,5 @@ fn rerun_connect_streams_to_a_live_server_and_survives_a_dead_one() {
     let _ = server.kill();
     server.wait().unwrap();
     let out = check_rrd(&python, &live, &["--csv", &p(&csv), "--exact"]);
-    assert_eq!(out["rows"], 204, "{out}");
+    assert_eq!(out["rows"], 205, "{out}");
 }

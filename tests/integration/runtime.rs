@@ -265,7 +265,9 @@ fn every_state_transition() {
     assert_eq!(r.motor[disables[0] - 1], MotorEvent::Command { cmd: MotorCommand::ZERO, applied: true });
     assert_eq!(r.report.fault, None);
     assert!(r.report.motor_disabled);
-    assert_eq!(r.samples.len(), 70);
+    assert_eq!(r.samples.len(), 71, "70 ticks and the final sample after the shutdown");
+    let last = r.samples.last().unwrap();
+    assert!(!last.motor_enabled && last.tick == 70, "{last:?}");
 }
 
 #[test]
@@ -384,7 +386,7 @@ fn fast_runs_are_identical_and_match_a_paced_run() {
     let make = || pendulum::controllers::build_controller("energy-shaping", &p).unwrap().0;
     let fast = |_| run(&p, State::new(0.3, 0.0), make(), SimFaults::default(), None, basic(40));
     let (a, b) = (fast(0), fast(1));
-    assert_eq!(a.samples.len(), 40);
+    assert_eq!(a.samples.len(), 41, "40 ticks and the final sample");
     assert_eq!(physics(&a.samples), physics(&b.samples));
     let paced = run(
         &p,
