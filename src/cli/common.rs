@@ -99,8 +99,7 @@ pub fn parse_seconds(s: &str) -> Result<f64, String> {
 
 /// Write a JSON value to a file.
 pub fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<(), CliError> {
-    let text = serde_json::to_string_pretty(value).map_err(CliError::failed)?;
-    std::fs::write(path, text + "\n").map_err(|e| CliError::Failed(format!("{}: cannot write: {e}", path.display())))
+    super::paths::write_json_atomic(path, value)
 }
 
 #[cfg(test)]

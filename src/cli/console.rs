@@ -82,6 +82,15 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
              `pendulum run --controller PRESET --duration S` or `pendulum script FILE`."
         )));
     }
+    let planner = crate::planners::preset::resolve_plan_preset(&a.planner).ok();
+    super::paths::Files::new()
+        .profile(&a.profile)
+        .controller("--controller", a.controller.as_deref().unwrap_or("energy-shaping-lqr"))
+        .input("--keys", a.keys.as_deref())
+        .input("--planner", planner.as_deref())
+        .output("--summary", a.summary.as_deref())
+        .record(&a.rec)
+        .check()?;
     let profile = a.profile.load()?;
     let mode = mode_of(&profile, a.hardware)?;
     let keys = match &a.keys {
@@ -94,8 +103,8 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let motor = open_motor(&profile, mode == Mode::Hardware, None)?;
     let mut builder = SessionBuilder::new(SessionConfig::from_profile(&profile));
     let events = builder.events(1024);
-    let recorder = start_recorder(&mut builder, a, &profile, &initial)?;
     let latch = EStopLatch::new();
+    let recorder = start_recorder(&mut builder, a, &profile, &initial, &latch)?;
     let handle = builder.estop_latch(latch.clone()).spawn(motor, controller).map_err(CliError::failed)?;
     let mut state = AppState::new(mode, ProfileSummary::of(&profile), presets, &initial);
     state.keys = keys;
@@ -117,6 +126,7 @@ fn start_recorder(
     a: &ConsoleArgs,
     profile: &Profile,
     controller: &str,
+    latch: &EStopLatch,
 ) -> Result<Option<RecorderThread>, CliError> {
     let sinks = a.rec.sinks(None);
     if sinks.is_empty() {
@@ -127,7 +137,11 @@ fn start_recorder(
         .with("command", std::env::args().collect::<Vec<_>>().join(" "));
     let rec = crate::record::Recorder::open(&sinks, &meta).map_err(CliError::failed)?;
     let rx = builder.recorder(8192);
-    crate::record::spawn(rx, rec, None).map(Some).map_err(CliError::failed)
+    // A recording that fails mid-session stops the session (fault `recording`).
+    let on_failure = latch.clone();
+    crate::record::spawn(rx, rec, None, Box::new(move || on_failure.trip_recording()))
+        .map(Some)
+        .map_err(CliError::failed)
 }
 
 fn mode_of(profile: &Profile, hardware: bool) -> Result<Mode, CliError> {
@@ -397,14 +411,17 @@ fn finish(
     }
     let _ = handle.send(Command::Quit);
     let report = handle.join().map_err(CliError::failed)?;
+    let mut recording_failed = false;
     if let Some(r) = recorder {
         let rec = r.join().map_err(|_| CliError::Failed("the recorder thread panicked".into()))?;
         let done = rec.finish(Some(&report));
         for e in &done.errors {
             let _ = writeln!(std::io::stderr(), "recording error: {e}");
         }
+        recording_failed = !done.errors.is_empty();
     }
-    let summary = summary_json(&report, &exit);
+    let mut summary = summary_json(&report, &exit);
+    summary["recording_failed"] = json!(recording_failed);
     if let Some(path) = &a.summary {
         write_json(path, &summary)?;
     }
@@ -419,7 +436,7 @@ fn finish(
         report.events.len()
     );
     match exit {
-        Ok(Exit::Quit) if report.fault.is_none() => Ok(ExitCode::SUCCESS),
+        Ok(Exit::Quit) if report.fault.is_none() && !recording_failed => Ok(ExitCode::SUCCESS),
         Ok(_) => Ok(ExitCode::from(1)),
         Err(e) => Err(CliError::Failed(e)),
     }

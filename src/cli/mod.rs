@@ -65,6 +65,13 @@ pub enum Command {
 
 /// Parse arguments, run, and map errors to exit codes (2: bad input, 1: failure).
 pub fn main() -> ExitCode {
+    // A file-size limit (`ulimit -f`) must fail a write (EFBIG), which the recorder reports and
+    // which stops the session, rather than kill the process with the motor enabled (SIGXFSZ's
+    // default action). A registered handler replaces that default.
+    let _ = signal_hook::flag::register(
+        signal_hook::consts::SIGXFSZ,
+        std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)),
+    );
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Console(a)) => console::run(&a),

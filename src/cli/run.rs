@@ -60,6 +60,12 @@ const RECORDER_CAPACITY: usize = 8192;
 
 /// Run `pendulum run`.
 pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
+    super::paths::Files::new()
+        .profile(&a.profile)
+        .controller("--controller", &a.controller)
+        .output("--json", a.json.as_deref())
+        .record(&a.rec)
+        .check()?;
     let profile = a.profile.load()?;
     let (controller, _) = build_controller(&a.controller, &profile).map_err(CliError::input)?;
     let x0 = a.x0.unwrap_or(profile.sim.x0);
@@ -94,8 +100,12 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
         .with("backend", if on_hardware { "can" } else { "sim" })
         .with("command", std::env::args().collect::<Vec<_>>().join(" "));
     let rec = Recorder::open(&sinks, &meta).map_err(CliError::failed)?;
-    let recorder = record::spawn(rx, rec, credits).map_err(CliError::failed)?;
-    let handle = builder.spawn(motor, controller).map_err(CliError::failed)?;
+    // A recording that fails mid-run stops the session (fault `recording`).
+    let latch = EStopLatch::new();
+    let on_failure = latch.clone();
+    let recorder =
+        record::spawn(rx, rec, credits, Box::new(move || on_failure.trip_recording())).map_err(CliError::failed)?;
+    let handle = builder.estop_latch(latch).spawn(motor, controller).map_err(CliError::failed)?;
     outln!(
         "running '{}' on profile '{}' for {} s at {} Hz{} (pid {})",
         a.controller,
@@ -116,6 +126,14 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     let summary = summary_json(a, &profile, x0, &report, &recorded);
     if let Some(path) = &a.json {
         write_json(path, &summary)?;
+    }
+    if !recorded.errors.is_empty() {
+        errln!(
+            "failed session: the recording failed ({}); the session was stopped, motor disabled: {}",
+            recorded.errors.join("; "),
+            report.motor_disabled
+        );
+        return Ok(ExitCode::FAILURE);
     }
     print_outcome(&report, recorded.samples as usize)
 }
@@ -200,6 +218,7 @@ fn summary_json(
         "last_command_torque_nm": r.last_command.map_or(0.0, |c| c.torque_nm),
         "dropped_samples": rec.dropped_samples.max(s.dropped_samples),
         "recording": rec,
+        "recording_failed": !rec.errors.is_empty(),
         "loop": s,
     })
 }

@@ -114,7 +114,7 @@ fn solve_along(
     let time = traj.time_s();
     let n = time.len();
     let duration_s = time.last().copied().unwrap_or(0.0) - time.first().copied().unwrap_or(0.0);
-    if !(duration_s <= MAX_NOMINAL_S) {
+    if duration_s.is_nan() || duration_s > MAX_NOMINAL_S {
         return Err(RiccatiError::TooLong { duration_s, max_s: MAX_NOMINAL_S });
     }
     let mut s_knots = vec![Qf; n];
@@ -184,7 +184,7 @@ mod tests {
         let traj = Trajectory::new(vec![0.0, 1e12], vec![0.0, 3.0], vec![0.0; 2], vec![0.0; 2]).unwrap();
         let traj = Arc::new(traj);
         let w = TvlqrWeights { q_diag: [10.0, 1.0], r: 1.0, qf_diag: None };
-        let e = Tvlqr::new(p, traj, w).err().expect("refused");
+        let Err(e) = Tvlqr::new(p, traj, w) else { panic!("refused") };
         assert!(matches!(e, RiccatiError::TooLong { .. }) && e.to_string().contains("at most 3600 s"), "{e}");
     }
 

@@ -76,6 +76,11 @@ pub struct Recorder {
 }
 
 impl Recorder {
+    /// Whether a file sink has failed (a dead live viewer does not count).
+    pub fn has_failed(&self) -> bool {
+        !self.summary.errors.is_empty()
+    }
+
     /// Open the sinks of `cfg` (the live viewer on its own thread, see [`super::live`]).
     pub fn open(cfg: &RecorderConfig, meta: &RecordingMeta) -> Result<Self, RecordError> {
         let rrd = cfg.rrd.as_deref().map(|p| RrdSink::open(Some(p), None, !cfg.no_rrd_footer, meta)).transpose()?;
@@ -281,12 +286,17 @@ fn log_report(r: &RrdSink, report: Option<&SessionReport>, s: &RecorderSummary) 
 
 /// Run a recorder on its own thread until every sender of `rx` is gone; each consumed sample
 /// grants one credit to `credits` (unpaced runs, see [`super::credit`]).
+///
+/// `on_failure` runs once, on the recorder thread, when a file sink first fails: the caller
+/// stops the session there (a session whose record is lost is a failed session).
 pub fn spawn(
     rx: Receiver<Telemetry>,
     mut rec: Recorder,
     credits: Option<Credits>,
+    on_failure: Box<dyn Fn() + Send>,
 ) -> std::io::Result<JoinHandle<Recorder>> {
     std::thread::Builder::new().name("pendulum-recorder".into()).spawn(move || {
+        let mut reported = false;
         loop {
             match rx.recv_timeout(Duration::from_millis(10)) {
                 Ok(t) => {
@@ -297,6 +307,10 @@ pub fn spawn(
                 }
                 Err(RecvTimeoutError::Timeout) => rec.poll(),
                 Err(RecvTimeoutError::Disconnected) => break,
+            }
+            if !reported && rec.has_failed() {
+                reported = true;
+                on_failure();
             }
         }
         rec

@@ -14,6 +14,7 @@ use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 pub struct EStopLatch {
     tripped: Arc<AtomicBool>,
     signal: Arc<AtomicI32>,
+    recording: Arc<AtomicBool>,
 }
 
 impl EStopLatch {
@@ -30,12 +31,20 @@ impl EStopLatch {
         self.signal.store(sig, Ordering::SeqCst);
         self.tripped.store(true, Ordering::SeqCst);
     }
+    /// Trip the e-stop because the recording failed (cause `recording`).
+    pub fn trip_recording(&self) {
+        self.recording.store(true, Ordering::SeqCst);
+        self.tripped.store(true, Ordering::SeqCst);
+    }
     /// Whether it is tripped.
     pub fn is_tripped(&self) -> bool {
         self.tripped.load(Ordering::SeqCst)
     }
     /// The cause to record when tripped.
     pub fn cause(&self) -> Fault {
+        if self.recording.load(Ordering::SeqCst) {
+            return Fault::Recording;
+        }
         match self.signal.load(Ordering::SeqCst) {
             0 => Fault::EStop,
             sig => Fault::Signal(sig),
@@ -44,6 +53,7 @@ impl EStopLatch {
     /// Clear the latch (the loop does this on an accepted reset).
     pub fn clear(&self) {
         self.signal.store(0, Ordering::SeqCst);
+        self.recording.store(false, Ordering::SeqCst);
         self.tripped.store(false, Ordering::SeqCst);
     }
 }

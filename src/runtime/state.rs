@@ -38,6 +38,9 @@ pub enum Fault {
     Panic,
     /// The RMS torque over the thermal window exceeded `safety.rms_torque_limit_nm`.
     Thermal,
+    /// A recording sink failed mid-session (disk full, file size limit, I/O error): a session
+    /// whose record is lost is stopped.
+    Recording,
 }
 
 impl Fault {
@@ -55,6 +58,7 @@ impl Fault {
             Fault::Signal(_) => "signal",
             Fault::Panic => "panic",
             Fault::Thermal => "thermal",
+            Fault::Recording => "recording",
         }
     }
 }

@@ -192,6 +192,10 @@ fn supervise(
         match rx.recv_timeout(wait) {
             Ok(t) => {
                 rec.push(&t);
+                if rec.has_failed() && !handle.estop_latch().is_tripped() {
+                    // A session whose record is lost is stopped (fault `recording`).
+                    handle.estop_latch().trip_recording();
+                }
                 tracker.on(&t);
                 let cmds =
                     if signalled(opts, handle) { steps.abort("aborted by a signal") } else { steps.on_sample(&t) };

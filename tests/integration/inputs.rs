@@ -105,7 +105,6 @@ fn small_outputs_are_replaced_whole() {
 }
 
 #[test]
-#[ignore = "needs the overlap check wired into src/cli/run.rs (src/cli/paths.rs)"]
 fn run_outputs_naming_inputs_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let (ctl, body) = copy(dir.path(), "controllers/lqr.toml", "c.toml");

@@ -531,3 +531,27 @@ fn sighup_stops_the_session_safely() {
 fn sigint_stops_the_session_safely() {
     signal_run("INT");
 }
+
+/// A recording that fails mid-run (a file-size limit) is a failed session: the session is
+/// stopped with fault `recording`, the motor ends disabled, the exit code is 1 and the JSON
+/// says so — never "clean run".
+#[test]
+fn a_recording_that_fails_mid_run_stops_the_session_and_fails_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, json) = (dir.path().join("s.csv"), dir.path().join("s.json"));
+    let cmd = format!(
+        "ulimit -f 100; exec {} run --controller energy-shaping-lqr --duration 30 --fast --csv {} --json {}",
+        env!("CARGO_BIN_EXE_pendulum"),
+        csv.display(),
+        json.display()
+    );
+    let o = Proc::new("sh").args(["-c", &cmd]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "a failed session, not a kill by SIGXFSZ: {err}");
+    assert!(err.contains("the recording failed"), "{err}");
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(s["recording_failed"], true, "{s}");
+    assert_eq!(s["fault"], "recording", "{s}");
+    assert_eq!(s["motor_disabled"], true);
+    assert!(s["running_samples"].as_u64().unwrap() < 6000, "stopped early: {s}");
+}
