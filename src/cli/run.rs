@@ -162,9 +162,28 @@ fn supervise(handle: &SessionHandle, signal: &AtomicUsize) {
     }
 }
 
+/// Why a session without a fault still did not do its job: its scheduled arm or start was
+/// refused (the motor did not answer the enable sequence, …), with the motor call's error.
+fn refusal(report: &SessionReport) -> Option<String> {
+    use crate::runtime::EventKind;
+    let (name, why) = report.events.iter().find_map(|e| match &e.kind {
+        EventKind::Refused(n, why) if matches!(*n, "arm" | "start") => Some((*n, *why)),
+        _ => None,
+    })?;
+    let call = report.events.iter().find_map(|e| match &e.kind {
+        EventKind::MotorCallFailed(m) => Some(format!(" ({m})")),
+        _ => None,
+    });
+    Some(format!("{name} refused: {why}{}", call.unwrap_or_default()))
+}
+
 fn print_outcome(report: &SessionReport, samples: usize) -> Result<ExitCode, CliError> {
     let s = &report.stats;
     let fin = &report.last;
+    if let (None, Some(why)) = (report.fault, refusal(report)) {
+        errln!("failed session: {why}; the controller never ran; motor disabled: {}", report.motor_disabled);
+        return Ok(ExitCode::FAILURE);
+    }
     match report.fault {
         None => {
             outln!(
@@ -212,6 +231,7 @@ fn summary_json(
         "final_state": [r.last.pos_rad, r.last.vel_rad_s],
         "fault": r.fault.map(|f| f.as_str()),
         "fault_detail": r.fault.map(|f| f.to_string()),
+        "refused": refusal(r),
         "trips": trips,
         "session_state": r.state.as_str(),
         "motor_disabled": r.motor_disabled,
@@ -221,4 +241,43 @@ fn summary_json(
         "recording_failed": !rec.errors.is_empty(),
         "loop": s,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hardware::MotorCommand;
+    use crate::runtime::{HwError, Motor, MotorState};
+
+    /// A motor that never answers the enable sequence.
+    struct Silent;
+    impl Motor for Silent {
+        fn enable(&mut self) -> Result<(), HwError> {
+            Err(HwError::NoReply)
+        }
+        fn exchange(&mut self, _cmd: &MotorCommand) -> Result<MotorState, HwError> {
+            Err(HwError::NotEnabled)
+        }
+        fn disable(&mut self) -> Result<(), HwError> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_session_whose_arm_is_refused_fails_by_name() {
+        let profile = Profile::builtin_sim(&[]).unwrap();
+        let report = SessionBuilder::new(SessionConfig::from_profile(&profile))
+            .fast()
+            .at(0, Command::Arm)
+            .at(1, Command::Start)
+            .at(20, Command::Quit)
+            .spawn(Box::new(Silent), Box::new(crate::controllers::ZeroTorque))
+            .unwrap()
+            .join()
+            .unwrap();
+        assert_eq!(report.fault, None, "no trip: the motor was never enabled");
+        let why = refusal(&report).expect("named");
+        assert!(why.starts_with("arm refused: the motor did not enable (no reply from the motor)"), "{why}");
+        assert_eq!(print_outcome(&report, 20).unwrap(), ExitCode::FAILURE, "never a clean run");
+    }
 }

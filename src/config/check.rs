@@ -21,6 +21,21 @@ pub fn invalid<T: std::fmt::Debug>(loc: &dyn Locator, field: &str, f: &Field<T>,
     }
 }
 
+/// A name or description: printable text only. A control character (an ANSI escape such as
+/// U+001B, a NUL, U+FFFE) would reach the operator's terminal or a JUnit file raw.
+pub fn text(loc: &dyn Locator, field: &str, f: &Option<Field<String>>) -> Result<Option<String>, ConfigError> {
+    let Some(f) = f else { return Ok(None) };
+    match f.get_ref().chars().find(|c| c.is_control() || matches!(c, '\u{FFFE}' | '\u{FFFF}')) {
+        Some(c) => Err(invalid(
+            loc,
+            field,
+            f,
+            format!("contains the control character U+{:04X} (accepted: printable text)", c as u32),
+        )),
+        None => Ok(Some(f.get_ref().clone())),
+    }
+}
+
 /// A required field.
 pub fn required<'a, T>(
     loc: &dyn Locator,

@@ -228,7 +228,7 @@ impl Preset {
             name: path.file_stem().map_or_else(|| "preset".into(), |s| s.to_string_lossy().into_owned()),
             path: path.to_path_buf(),
             kind,
-            description: raw.description.as_ref().map_or_else(String::new, |d| d.get_ref().clone()),
+            description: super::check::text(&loc, "description", &raw.description)?.unwrap_or_default(),
             torque_limit_nm,
             spec,
         })

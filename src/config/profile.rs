@@ -251,8 +251,8 @@ fn validate(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<Profile, ConfigError> {
     let sim = validate_sim(ctx, raw)?;
     validate_gains(ctx, raw, &envelope(&pendulum, &loop_, &safety, &sim, &motor, motor_spec), &motor, &safety)?;
     Ok(Profile {
-        name: raw.name.as_ref().map_or_else(|| "unnamed".to_string(), |n| n.get_ref().clone()),
-        description: raw.description.as_ref().map_or_else(String::new, |d| d.get_ref().clone()),
+        name: super::check::text(ctx, "name", &raw.name)?.unwrap_or_else(|| "unnamed".to_string()),
+        description: super::check::text(ctx, "description", &raw.description)?.unwrap_or_default(),
         pendulum,
         inertia_given_kgm2,
         motor,

@@ -198,12 +198,11 @@ impl Scenario {
             None => Vec::new(),
         };
         let sc = Scenario {
-            name: raw.name.as_ref().map_or_else(
-                || path.file_stem().map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned()),
-                |n| n.get_ref().clone(),
-            ),
+            name: super::check::text(&loc, "name", &raw.name)?.unwrap_or_else(|| {
+                path.file_stem().map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned())
+            }),
             path: path.to_path_buf(),
-            description: raw.description.as_ref().map_or_else(String::new, |d| d.get_ref().clone()),
+            description: super::check::text(&loc, "description", &raw.description)?.unwrap_or_default(),
             profile: profile_ref(raw.profile.as_ref(), dir),
             set: overrides(&loc, raw.set.as_ref())?,
             controller,

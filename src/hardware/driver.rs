@@ -55,6 +55,9 @@ pub struct CanMotor<T: CanTransport> {
 /// |p| accepted after zeroing, rad (0.5°).
 const ZERO_TOLERANCE_RAD: f64 = 0.5 * std::f64::consts::PI / 180.0;
 
+/// The reply timeout of the enable sequence (at least; the profile's timeout if longer).
+const ENABLE_REPLY_TIMEOUT: Duration = Duration::from_millis(250);
+
 impl<T: CanTransport> CanMotor<T> {
     /// A driver for motor `motor_id` of variant `spec` (axis direction as in `spec`).
     pub fn new(bus: T, spec: MotorSpec, motor_id: u8, reply_timeout: Duration) -> Self {
@@ -140,11 +143,15 @@ impl<T: CanTransport> CanMotor<T> {
 
 impl<T: CanTransport> Motor for CanMotor<T> {
     fn enable(&mut self) -> Result<(), HwError> {
-        self.transact(&ZERO_COMMAND, self.reply_timeout)?;
-        self.transact(&ENTER_MOTOR_MODE, self.reply_timeout)?;
+        // The enable sequence runs once, before any torque: it may wait longer than a control
+        // tick for the first replies (a motor, or an emulator, answering its first frames late
+        // made the old sequence fail within the 2 ms loop timeout).
+        let t = self.reply_timeout.max(ENABLE_REPLY_TIMEOUT);
+        self.transact(&ZERO_COMMAND, t)?;
+        self.transact(&ENTER_MOTOR_MODE, t)?;
         self.multiturn.reset();
         let sent = Instant::now();
-        let r = self.transact(&ZERO_COMMAND, self.reply_timeout)?;
+        let r = self.transact(&ZERO_COMMAND, t)?;
         self.state_of(&r, sent)?;
         self.enabled = true;
         Ok(())

@@ -11,7 +11,10 @@ fn escape(s: &str) -> String {
             '>' => out.push_str("&gt;"),
             '"' => out.push_str("&quot;"),
             '\'' => out.push_str("&apos;"),
-            c if (c as u32) < 0x20 && c != '\n' && c != '\t' => out.push(' '),
+            // XML 1.0 allows only #x9 | #xA | #xD | [#x20-#xD7FF] | [#xE000-#xFFFD] | [#x10000-#x10FFFF]:
+            // anything else (C0 controls, U+FFFE, U+FFFF) becomes U+FFFD, the replacement character.
+            '\t' | '\n' | '\r' => out.push(c),
+            c if (c as u32) < 0x20 || c == '\u{FFFE}' || c == '\u{FFFF}' => out.push('\u{FFFD}'),
             c => out.push(c),
         }
     }
@@ -53,5 +56,19 @@ mod tests {
         let x = junit_xml("a<b", &[Check::new("ok", true, "fine"), Check::new("bad", false, "x & y")], 1.5);
         assert_eq!(x.matches("<testcase ").count(), 2);
         assert!(x.contains("failures=\"1\"") && x.contains("x &amp; y") && x.contains("a&lt;b"), "{x}");
+    }
+
+    #[test]
+    fn characters_xml_forbids_never_reach_the_file() {
+        let x = junit_xml("bad\u{FFFE}name\u{1b}[31m", &[Check::new("c\u{0}\u{FFFF}", false, "m\u{7}")], 0.0);
+        for c in x.chars() {
+            let u = c as u32;
+            let ok = matches!(c, '\t' | '\n' | '\r')
+                || (0x20..=0xD7FF).contains(&u)
+                || (0xE000..=0xFFFD).contains(&u)
+                || u >= 0x10000;
+            assert!(ok, "U+{u:04X} in {x:?}");
+        }
+        assert!(x.contains("bad\u{FFFD}name\u{FFFD}[31m"), "{x}");
     }
 }
