@@ -232,6 +232,7 @@ fn summary_json(
         "fault": r.fault.map(|f| f.as_str()),
         "fault_detail": r.fault.map(|f| f.to_string()),
         "refused": refusal(r),
+        "events_not_kept": r.events_not_kept,
         "trips": trips,
         "session_state": r.state.as_str(),
         "motor_disabled": r.motor_disabled,

@@ -25,6 +25,9 @@ use crate::plant::{State, total_energy_j};
 use std::collections::VecDeque;
 use std::sync::mpsc::{Receiver, TryRecvError};
 
+/// How many events a session keeps for its report (allocated when the session starts).
+pub const EVENT_CAPACITY: usize = 4096;
+
 /// Whether the loop goes on after a tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Flow {
@@ -56,6 +59,7 @@ pub struct Runner {
     pub(super) tick: u64,
     pub(super) run_start_tick: u64,
     pub(super) events: Vec<SessionEvent>,
+    pub(super) events_not_kept: u64,
     pub(super) quit: bool,
     /// Live event subscriber (the console's log); full queue → the event is only kept locally.
     pub(super) event_tx: Option<std::sync::mpsc::SyncSender<SessionEvent>>,
@@ -92,7 +96,8 @@ impl Runner {
             overruns_in_row: 0,
             tick: 0,
             run_start_tick: 0,
-            events: Vec::with_capacity(256),
+            events: Vec::with_capacity(EVENT_CAPACITY),
+            events_not_kept: 0,
             quit: false,
             event_tx: None,
         }
@@ -108,7 +113,13 @@ impl Runner {
         if let Some(tx) = &self.event_tx {
             let _ = tx.try_send(event.clone());
         }
-        self.events.push(event);
+        // Allocated once: a session that logs more keeps the first events and counts the rest
+        // (the live subscriber above still sees every one).
+        if self.events.len() < EVENT_CAPACITY {
+            self.events.push(event);
+        } else {
+            self.events_not_kept += 1;
+        }
     }
 
     /// Run one tick.

@@ -53,6 +53,8 @@ pub struct SessionReport {
     pub stats: LoopStats,
     /// Everything that happened.
     pub events: Vec<SessionEvent>,
+    /// Events after the first [`super::loop_::EVENT_CAPACITY`], counted but not kept.
+    pub events_not_kept: u64,
 }
 
 /// Sets up a session before its thread starts.
@@ -288,5 +290,6 @@ fn finish(
         last_command: runner.last_sent,
         stats,
         events: std::mem::take(&mut runner.events),
+        events_not_kept: runner.events_not_kept,
     }
 }

@@ -49,12 +49,13 @@ pub fn help(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
 pub fn confirm(f: &mut Frame, area: Rect, c: &Confirm, s: &AppState, t: &Theme) {
     let q = match c {
         Confirm::Arm => format!(
-            "Arm the REAL motor ({} on {})? It will be enabled at zero torque.",
+            "Arm the REAL motor ({} on {})? It will be enabled at zero torque. If this program dies \
+             (kill -9, a host crash), the motor keeps its last command: keep the hardware e-stop in reach.",
             s.profile.motor, s.profile.interface
         ),
         Confirm::Switch(name) => format!("Switch the running controller to '{name}' now?"),
     };
-    let r = centered(area, 60, 6);
+    let r = centered(area, 60, 8);
     f.render_widget(Clear, r);
     let text = vec![
         Line::from(q),

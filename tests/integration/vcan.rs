@@ -31,7 +31,7 @@ fn socketcan_path_inside_the_vcan_vm() {
     let text = format!("{}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     println!("{text}");
     assert!(out.status.success(), "tests inside the VM failed:\n{text}");
-    assert!(text.contains("4 passed"), "all inner tests ran:\n{text}");
+    assert!(text.contains("5 passed"), "all inner tests ran:\n{text}");
 }
 
 fn bin() -> String {
@@ -195,4 +195,35 @@ fn inside_vm_sigterm_disables_the_motor_over_socketcan() {
     assert_eq!(s["fault"], "signal");
     assert_eq!(s["motor_disabled"], true);
     assert!(log.contains("motor mode off") && log.contains("τ 0.00"), "{log}");
+}
+
+/// What a whole-process loss leaves on the bench: `kill -9` of a running session. Without a
+/// firmware command timeout the motor stays in motor mode holding the last command (gravity
+/// compensation's feed-forward at 1 rad); with the emulator's `--watchdog-ms` the firmware
+/// zeroes kp, kd and τ by itself. `docs/safety.md` says which the AK80-6 has.
+#[test]
+#[ignore = "runs inside the vcan VM (see socketcan_path_inside_the_vcan_vm)"]
+fn inside_vm_sigkill_leaves_the_last_command_unless_the_firmware_times_out() {
+    let held = |watchdog_ms: &str| {
+        let vm = virtual_motor(&["--watchdog-ms", watchdog_ms, "--set", "sim.theta0_rad=1.0"]);
+        let mut child = Command::new(bin())
+            .args(["run", "--controller", "gravity-compensation", "--duration", "30"])
+            .args(CAN_PROFILE)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(2500));
+        child.kill().unwrap(); // SIGKILL: no shutdown path runs
+        let _ = child.wait();
+        std::thread::sleep(Duration::from_millis(500));
+        stop_emulator(vm)
+    };
+    let without = held("0");
+    println!("kill -9, no firmware timeout: {without}");
+    assert!(without.contains("motor mode ON"), "the motor is left enabled: {without}");
+    assert!(!without.contains("τ 0.0000") && !without.contains("τ -0.0000"), "holding a torque: {without}");
+    let with = held("100");
+    println!("kill -9, 100 ms firmware timeout: {with}");
+    assert!(with.contains("kp 0.000 kd 0.000 τ 0.0000"), "the firmware's own timeout zeroed it: {with}");
 }
