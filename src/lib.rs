@@ -19,6 +19,8 @@ pub mod plant;
 pub mod record;
 pub mod runtime;
 pub mod script;
+pub mod session;
 pub mod sim;
+pub mod telemetry;
 pub mod traj;
 pub mod ui;

@@ -1,12 +1,19 @@
-//! The motor contract's leaf: the MIT-mode command and the torque bound every command obeys.
-//!
-//! Everything here is pure and depends on nothing else in the crate, so the controllers'
-//! runtime, the simulated motor, the CAN driver and the profile checks share one definition
-//! of a command and one argument for why the torque the motor applies stays under the limit
+//! The motor contract, a leaf: the [`Motor`] trait with its command, reply and errors, the
+//! motor variants' ranges ([`MotorSpec`]), the one clamp that turns a controller's output
+//! into a command ([`command_from_output`]) and the torque bound every command obeys
 //! ([`bound`], `docs/safety.md#the-torque-bound`).
+//!
+//! It depends only on the plant leaf, so the runtime, the simulated motor, the CAN driver,
+//! the offline replay and the profile checks share one definition of each.
 
 pub mod bound;
+mod clamp;
 mod command;
+mod motor;
+pub mod spec;
 
 pub use bound::{BoundError, TorqueEnvelope};
+pub use clamp::{CommandGains, NonFinite, command_from_output};
 pub use command::MotorCommand;
+pub use motor::{BusError, HwError, Motor, MotorState};
+pub use spec::{MotorSpec, ReplyId, SpecError};

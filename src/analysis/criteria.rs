@@ -25,8 +25,8 @@
 
 use super::npmath::diff_std;
 use crate::controllers::{Controller, Measurement};
+use crate::plant::Scheme;
 use crate::plant::{PendulumParams, State, total_energy_j, wrap_pi};
-use crate::sim::Integrator;
 
 /// Half-widths of the goal region, [rad, rad/s] (the reference's `epsilon`).
 pub const GOAL_EPS: [f64; 2] = [0.1, 0.1];
@@ -127,8 +127,8 @@ pub fn regular_execution(setup: &RunSetup, c: &mut dyn Controller) -> RegularOut
             break;
         };
         taus.push(tau);
-        let free = Integrator::Rk4.step(p, &x, 0.0, setup.dt_s);
-        let next = Integrator::Rk4.step(p, &x, tau, setup.dt_s);
+        let free = Scheme::Rk4.step(p, &x, 0.0, setup.dt_s);
+        let next = Scheme::Rk4.step(p, &x, tau, setup.dt_s);
         out.energy_j += (total_energy_j(p, &next) - total_energy_j(p, &free)).abs();
         out.run.goal.observe(t, &next);
         out.run.steps += 1;
@@ -169,7 +169,7 @@ pub fn episode(spec: &EpisodeSpec, c: &mut dyn Controller, push: &mut dyn FnMut(
             break;
         };
         let applied = tau.clamp(-spec.clip_nm, spec.clip_nm) + push(t, out.goal.touch_s.is_some());
-        let next = Integrator::Rk4.step(&spec.plant, &x, applied, spec.dt_s);
+        let next = Scheme::Rk4.step(&spec.plant, &x, applied, spec.dt_s);
         out.goal.observe(t, &next);
         out.steps += 1;
         x = next;

@@ -4,7 +4,7 @@ use super::history::Series;
 use super::keys::KeyMap;
 use crate::config::Profile;
 use crate::plant::{State, total_energy_j};
-use crate::runtime::{LoopStats, SessionState, Telemetry};
+use crate::telemetry::{LoopStats, SessionState, Telemetry};
 use std::collections::VecDeque;
 
 /// Simulation or hardware.

@@ -4,7 +4,7 @@
 use super::keys::{Binding, is_estop};
 use super::state::{AppState, Confirm, Mode};
 use crate::plant::wrap_pi;
-use crate::runtime::{EventKind, LoopStats, SessionEvent, SessionState, Telemetry};
+use crate::telemetry::{EventKind, LoopStats, SessionEvent, SessionState, Telemetry};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 /// Inputs of the update.
@@ -221,7 +221,7 @@ pub fn banner(state: SessionState, motor_enabled: bool) -> Option<String> {
 #[cfg(test)]
 mod banner_tests {
     use super::*;
-    use crate::runtime::Fault;
+    use crate::telemetry::Fault;
 
     #[test]
     fn the_banner_says_disabled_only_once_it_is() {

@@ -26,23 +26,6 @@ impl ProfileArgs {
     }
 }
 
-/// The session's motor: the profile's AK80-6 over SocketCAN when `hardware`, else the
-/// simulated pendulum starting at `x0` (default: the profile's initial state).
-pub fn open_motor(
-    profile: &Profile,
-    hardware: bool,
-    x0: Option<State>,
-) -> Result<Box<dyn crate::runtime::Motor>, CliError> {
-    if hardware {
-        let m = crate::hardware::backend::open_can_motor(profile).map_err(|e| {
-            CliError::Failed(format!("{e} (motor {} on {})", profile.motor.can_id, profile.motor.interface))
-        })?;
-        return Ok(Box::new(m));
-    }
-    let sim = crate::sim::motor::SimMotor::from_profile(profile).map_err(CliError::input)?;
-    Ok(Box::new(sim.with_state(x0.unwrap_or(profile.sim.x0))))
-}
-
 /// `--record FILE.rrd`, `--rerun-connect ADDR`, `--csv FILE` and `--no-rrd-footer`, shared by
 /// every command that records a session (run, script, console).
 #[derive(Debug, Clone, Default, Args)]

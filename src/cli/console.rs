@@ -9,14 +9,15 @@
 //! terminal is restored, and a summary is printed (and written with `--summary FILE`).
 
 use super::CliError;
-use super::common::{ProfileArgs, open_motor, write_json};
+use super::common::{ProfileArgs, write_json};
 use super::console_plan::{self, PlanMsg};
 use crate::app::keys::{KeyMap, is_estop};
 use crate::app::{Action, AppEvent, AppState, Mode, PresetEntry, ProfileSummary, update};
 use crate::config::preset::Preset;
 use crate::config::{MotorBackend, Profile};
 use crate::controllers::build::{build_controller, list_presets};
-use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionEvent, SessionHandle, SessionReport};
+use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionHandle};
+use crate::telemetry::{SessionEvent, SessionReport};
 use crate::traj::Trajectory;
 use clap::Args;
 use crossterm::event::{Event, EventStream, KeyEventKind};
@@ -100,12 +101,16 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let (presets, skipped) = preset_entries();
     let initial = a.controller.clone().unwrap_or_else(|| "energy-shaping-lqr".into());
     let (controller, _) = build_controller(&initial, &profile).map_err(CliError::input)?;
-    let motor = open_motor(&profile, mode == Mode::Hardware, None)?;
+    let opened = crate::session::open_motor(&profile, mode == Mode::Hardware, None).map_err(CliError::failed)?;
     let mut builder = SessionBuilder::new(SessionConfig::from_profile(&profile));
     let events = builder.events(1024);
     let latch = EStopLatch::new();
     let recorder = start_recorder(&mut builder, a, &profile, &initial, &latch)?;
-    let handle = builder.estop_latch(latch.clone()).spawn(motor, controller).map_err(CliError::failed)?;
+    let handle = builder
+        .estop_latch(latch.clone())
+        .perturber(opened.perturber)
+        .spawn(opened.motor, controller)
+        .map_err(CliError::failed)?;
     let mut state = AppState::new(mode, ProfileSummary::of(&profile), presets, &initial);
     state.keys = keys;
     state.color = std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());

@@ -15,8 +15,9 @@ use crate::analysis::{BenchConfig, run_benchmark};
 use crate::config::preset::Preset;
 use crate::config::{Override, Profile};
 use crate::controllers::build::{list_presets, resolve_preset};
+use crate::plant::Scheme;
 use crate::plant::State;
-use crate::sim::{Integrator, NoHooks, SimSpec, simulate};
+use crate::sim::{NoHooks, SimSpec, simulate};
 use crate::traj::{Trajectory, write_csv};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -122,7 +123,7 @@ pub fn run(a: &LeaderboardArgs) -> Result<ExitCode, CliError> {
 fn swingup(profile: &Profile, c: &mut dyn crate::controllers::Controller) -> Result<Trajectory, CliError> {
     let (dt, tf) = (0.01, 10.0);
     let steps = (tf / dt) as usize;
-    let spec = SimSpec { t0_s: 0.0, tf_s: (steps as f64 - 0.5) * dt, dt_s: dt, integrator: Integrator::Rk4 };
+    let spec = SimSpec { t0_s: 0.0, tf_s: (steps as f64 - 0.5) * dt, dt_s: dt, integrator: Scheme::Rk4 };
     let r = simulate(&profile.pendulum, State::DOWN, &spec, c, &mut NoHooks).map_err(CliError::failed)?;
     super::sim::to_trajectory(&r)
 }

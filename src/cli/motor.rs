@@ -7,8 +7,10 @@
 //! temperature and error code for 8-byte replies) as the driver reads them.
 
 use super::CliError;
-use crate::hardware::protocol::{MotorCommand, encode_command, encode_command_bounded};
-use crate::hardware::{MotorSpec, decode_reply};
+use crate::actuator::MotorCommand;
+use crate::actuator::MotorSpec;
+use crate::hardware::decode_reply;
+use crate::hardware::protocol::{encode_command, encode_command_bounded};
 use clap::{Args, Subcommand};
 use serde_json::json;
 use std::process::ExitCode;

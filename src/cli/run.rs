@@ -11,12 +11,14 @@
 //! leaves readable files. A fast run uses a credit clock, so the recorder never drops.
 
 use super::CliError;
-use super::common::{ProfileArgs, RecordArgs, open_motor, parse_seconds, parse_state, write_json};
+use super::common::{ProfileArgs, RecordArgs, parse_seconds, parse_state, write_json};
 use crate::config::{MotorBackend, Profile};
 use crate::controllers::build_controller;
 use crate::plant::State;
-use crate::record::{self, Recorder, RecorderSummary, RecordingMeta, credit_clock};
-use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionHandle, SessionReport};
+use crate::record::{self, Recorder, RecorderSummary, RecordingMeta};
+use crate::runtime::credit_clock;
+use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionHandle};
+use crate::telemetry::SessionReport;
 use clap::Args;
 use serde_json::json;
 use std::io::Write;
@@ -75,7 +77,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
             "--fast and --x0 need the simulated motor (the profile's backend is \"can\"; add --sim)".into(),
         ));
     }
-    let motor = open_motor(&profile, on_hardware, Some(x0))?;
+    let opened = crate::session::open_motor(&profile, on_hardware, Some(x0)).map_err(CliError::failed)?;
     let signal = Arc::new(AtomicUsize::new(0));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
         signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
@@ -88,11 +90,11 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
         .at(n + 1, Command::Stop)
         .at(n + 2, Command::Disarm)
         .at(n + 4, Command::Quit);
-    let mut credits = None;
+    let mut grant: Option<Box<dyn Fn() + Send>> = None;
     if a.fast {
-        let (clock, c) = credit_clock(RECORDER_CAPACITY / 2);
+        let (clock, credits) = credit_clock(RECORDER_CAPACITY / 2);
         builder = builder.clock(Box::new(clock));
-        credits = Some(c);
+        grant = Some(Box::new(move || credits.grant(1)));
     }
     let rx = builder.recorder(RECORDER_CAPACITY);
     let sinks = a.rec.sinks(Some(a.duration));
@@ -104,8 +106,12 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     let latch = EStopLatch::new();
     let on_failure = latch.clone();
     let recorder =
-        record::spawn(rx, rec, credits, Box::new(move || on_failure.trip_recording())).map_err(CliError::failed)?;
-    let handle = builder.estop_latch(latch).spawn(motor, controller).map_err(CliError::failed)?;
+        record::spawn(rx, rec, grant, Box::new(move || on_failure.trip_recording())).map_err(CliError::failed)?;
+    let handle = builder
+        .estop_latch(latch)
+        .perturber(opened.perturber)
+        .spawn(opened.motor, controller)
+        .map_err(CliError::failed)?;
     outln!(
         "running '{}' on profile '{}' for {} s at {} Hz{} (pid {})",
         a.controller,
@@ -165,7 +171,7 @@ fn supervise(handle: &SessionHandle, signal: &AtomicUsize) {
 /// Why a session without a fault still did not do its job: its scheduled arm or start was
 /// refused (the motor did not answer the enable sequence, …), with the motor call's error.
 fn refusal(report: &SessionReport) -> Option<String> {
-    use crate::runtime::EventKind;
+    use crate::telemetry::EventKind;
     let (name, why) = report.events.iter().find_map(|e| match &e.kind {
         EventKind::Refused(n, why) if matches!(*n, "arm" | "start") => Some((*n, *why)),
         _ => None,
@@ -216,7 +222,7 @@ fn summary_json(
     rec: &RecorderSummary,
 ) -> serde_json::Value {
     let s = &r.stats;
-    let trips: Vec<_> = r.events.iter().filter(|e| matches!(e.kind, crate::runtime::EventKind::Trip(_))).collect();
+    let trips: Vec<_> = r.events.iter().filter(|e| matches!(e.kind, crate::telemetry::EventKind::Trip(_))).collect();
     json!({
         "profile": profile.name,
         "profile_hash": profile.hash(),
@@ -247,8 +253,8 @@ fn summary_json(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hardware::MotorCommand;
-    use crate::runtime::{HwError, Motor, MotorState};
+    use crate::actuator::MotorCommand;
+    use crate::actuator::{HwError, Motor, MotorState};
 
     /// A motor that never answers the enable sequence.
     struct Silent;

@@ -10,9 +10,10 @@ use super::common::{ProfileArgs, parse_state};
 use super::paths::{Files, write_atomic_with, write_json_atomic};
 use crate::config::check::{finite_number, fmt_sig, range_text};
 use crate::controllers::build_controller;
+use crate::plant::Scheme;
 use crate::plant::{PendulumParams, State};
 use crate::sim::simulate::MAX_STEPS;
-use crate::sim::{Integrator, NoHooks, SimResult, SimSpec, simulate};
+use crate::sim::{NoHooks, SimResult, SimSpec, simulate};
 use crate::traj::{Trajectory, write_csv};
 use clap::Args;
 use serde_json::json;
@@ -37,9 +38,9 @@ pub struct SimArgs {
     /// Time step, s (0.00001 ≤ dt ≤ 0.1, and dt ≤ tf).
     #[arg(long, default_value = "0.01", value_parser = parse_dt, allow_negative_numbers = true)]
     pub dt: f64,
-    /// Integrator: rk4 or euler (default: the profile's).
+    /// Scheme: rk4 or euler (default: the profile's).
     #[arg(long)]
-    pub integrator: Option<Integrator>,
+    pub integrator: Option<Scheme>,
     /// Write the run as CSV (time,pos,vel,torque).
     #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,

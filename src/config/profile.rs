@@ -7,9 +7,9 @@ use super::overrides::Override;
 use super::raw::{Field, RawProfile};
 use super::source::SourceText;
 use crate::actuator::TorqueEnvelope;
-use crate::hardware::motors::MotorSpec;
+use crate::actuator::spec::MotorSpec;
+use crate::plant::Scheme;
 use crate::plant::{PendulumParams, State};
-use crate::sim::Integrator;
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 use std::collections::HashMap;
@@ -93,9 +93,9 @@ pub const RMS_WARNING_SHARE: f64 = 0.9;
 /// `[sim]`: the simulated motor.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SimMotorConfig {
-    /// Integrator of the simulated plant.
-    pub integrator: Integrator,
-    /// Integrator substeps per loop period.
+    /// Scheme of the simulated plant.
+    pub integrator: Scheme,
+    /// Scheme substeps per loop period.
     pub substeps: u32,
     /// Quantise replies like the CAN encoding.
     pub quantize: bool,
@@ -462,7 +462,7 @@ fn validate_safety(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<
 fn validate_sim(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<SimMotorConfig, ConfigError> {
     let s = &raw.sim;
     let integrator = match &s.integrator {
-        None => Integrator::Rk4,
+        None => Scheme::Rk4,
         Some(f) => f.get_ref().parse().map_err(|e: String| invalid(ctx, "sim.integrator", f, e))?,
     };
     let state = |field: &str, f: &Option<Field<f64>>, hi: f64, unit: &str| {

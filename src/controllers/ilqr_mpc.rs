@@ -14,9 +14,10 @@
 //! separate solver thread with an expiry is not implemented.
 
 use super::traits::{ControlError, Controller, Measurement, Output, check_measurement, finite_torque};
+use crate::planners::PlanError;
 use crate::planners::cost::{CostWeights, Formulation, RefPendulum2, RefPendulum3};
 use crate::planners::ilqr::{Derivatives, Ilqr, IlqrSettings};
-use crate::planners::{PlanError, Scheme};
+use crate::plant::Scheme;
 use crate::plant::{PendulumParams, State};
 use std::f64::consts::TAU;
 
@@ -197,8 +198,9 @@ impl Controller for IlqrMpc {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plant::Scheme;
     use crate::plant::wrap_pi;
-    use crate::sim::{Integrator, NoHooks, SimSpec, simulate};
+    use crate::sim::{NoHooks, SimSpec, simulate};
     use std::f64::consts::PI;
 
     #[test]
@@ -217,7 +219,7 @@ mod tests {
         ] {
             let mut c = IlqrMpc::new(&p, s).unwrap();
             c.set_goal(&State::UPRIGHT);
-            let spec = SimSpec { t0_s: 0.0, tf_s: 10.0, dt_s: 0.02, integrator: Integrator::Rk4 };
+            let spec = SimSpec { t0_s: 0.0, tf_s: 10.0, dt_s: 0.02, integrator: Scheme::Rk4 };
             let r = simulate(&p, State::DOWN, &spec, &mut c, &mut NoHooks).unwrap();
             let near = |x: &State| wrap_pi(x.theta_rad - PI).abs() < 0.1 && x.omega_rad_s.abs() < 0.1;
             let first = r.states.iter().position(near).expect("reaches the top");

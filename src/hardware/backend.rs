@@ -3,7 +3,7 @@
 
 use super::driver::CanMotor;
 use super::socketcan_bus::SocketCanBus;
-use super::transport::BusError;
+use crate::actuator::BusError;
 use crate::config::Profile;
 use std::time::Duration;
 

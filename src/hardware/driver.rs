@@ -15,14 +15,13 @@
 //!   Idempotent; both frames are sent even if the first gets no reply.
 //! * zero: `FF…FE` with a 2 s reply timeout, then verify |p| < 0.5° (up to 3 attempts).
 
-use super::motors::MotorSpec;
 use super::multiturn::MultiTurn;
-use super::protocol::{
-    ENTER_MOTOR_MODE, EXIT_MOTOR_MODE, MotorCommand, SET_ZERO, ZERO_COMMAND, encode_command_bounded,
-};
+use super::protocol::{ENTER_MOTOR_MODE, EXIT_MOTOR_MODE, SET_ZERO, ZERO_COMMAND, encode_command_bounded};
 use super::reply::{MotorReply, decode_reply};
 use super::transport::{CanTransport, Frame};
-use crate::runtime::motor::{HwError, Motor, MotorState};
+use crate::actuator::MotorCommand;
+use crate::actuator::MotorSpec;
+use crate::actuator::{HwError, Motor, MotorState};
 use std::time::{Duration, Instant};
 
 /// Counters the driver keeps (shown in the console and recordings).
@@ -88,13 +87,12 @@ impl<T: CanTransport> CanMotor<T> {
 
     /// Send one 8-byte payload and wait for this motor's reply.
     fn transact(&mut self, data: &[u8; 8], timeout: Duration) -> Result<MotorReply, HwError> {
-        let bus = |e: super::transport::BusError| HwError::Bus(e.to_string());
-        self.stats.stale += self.bus.drain().map_err(bus)? as u64;
-        self.bus.send(&Frame::new(u16::from(self.motor_id), data)).map_err(bus)?;
+        self.stats.stale += self.bus.drain()? as u64;
+        self.bus.send(&Frame::new(u16::from(self.motor_id), data))?;
         let deadline = Instant::now() + timeout;
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
-            let Some(f) = self.bus.recv(left).map_err(bus)? else {
+            let Some(f) = self.bus.recv(left)? else {
                 self.stats.missed += 1;
                 return Err(HwError::NoReply);
             };
@@ -127,7 +125,7 @@ impl<T: CanTransport> CanMotor<T> {
     /// Set the encoder zero at the current pose and verify it (motor must be disabled).
     pub fn set_zero(&mut self) -> Result<(), HwError> {
         if self.enabled {
-            return Err(HwError::Bus("refusing to zero while the motor is enabled".into()));
+            return Err(HwError::Refused("refusing to zero while the motor is enabled".into()));
         }
         for _ in 0..3 {
             self.transact(&SET_ZERO, Duration::from_secs(2))?;
@@ -137,7 +135,7 @@ impl<T: CanTransport> CanMotor<T> {
                 return Ok(());
             }
         }
-        Err(HwError::Bus("the motor did not confirm the new zero (|p| ≥ 0.5° after 3 attempts)".into()))
+        Err(HwError::Refused("the motor did not confirm the new zero (|p| ≥ 0.5° after 3 attempts)".into()))
     }
 }
 

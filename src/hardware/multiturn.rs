@@ -7,7 +7,7 @@
 //! than half a period (12.5 rad at ±12.5) between two samples. Check on the bench that the
 //! CubeMars firmware wraps rather than clamps.
 
-use super::motors::MotorSpec;
+use crate::actuator::MotorSpec;
 
 /// Counts per wrap of the 16-bit position field.
 pub const PERIOD_COUNTS: i64 = 1 << 16;

@@ -9,14 +9,9 @@
 //!
 //! Everything here is pure: no I/O, no allocation. Replies are in [`super::reply`].
 
-use super::motors::MotorSpec;
 use super::reply::MotorFault;
-
-/// Length of every host → motor frame, bytes (special frames included).
-pub const COMMAND_LEN: usize = 8;
-
-/// Bit rate of the bench bus, bit/s (classical CAN, 1 Mbit/s).
-pub const CAN_BITRATE_BPS: f64 = 1_000_000.0;
+use crate::actuator::MotorSpec;
+pub use crate::actuator::spec::{CAN_BITRATE_BPS, COMMAND_LEN, worst_case_frame_bits};
 
 /// Enter motor mode (gate driver on). The stored command is *not* reset by old firmware.
 pub const ENTER_MOTOR_MODE: [u8; 8] = [0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFC];
@@ -34,13 +29,6 @@ pub const ZERO_COMMAND: [u8; 8] = [0x7F, 0xFF, 0x7F, 0xF0, 0x00, 0x00, 0x07, 0xF
 /// Largest torque code that keeps a command distinct from the special frames when every other
 /// field is saturated (codes `0xFFC..=0xFFE` would read as enter/exit/zero).
 const MAX_SAFE_TORQUE_CODE: u32 = 0xFFB;
-
-/// Worst-case length of a classical CAN frame with an 11-bit ID and `data_len` data bytes,
-/// including bit stuffing and the 3-bit intermission: `47 + 8n + floor((33 + 8n) / 4)`
-/// (`docs/reference.md#bus-limits`).
-pub const fn worst_case_frame_bits(data_len: usize) -> usize {
-    47 + 8 * data_len + (33 + 8 * data_len) / 4
-}
 
 /// Errors of the protocol layer (malformed or misrouted replies, reported faults).
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -104,7 +92,7 @@ impl SpecialFrame {
     }
 }
 
-pub use crate::actuator::MotorCommand;
+use crate::actuator::MotorCommand;
 
 /// Largest code of a `bits`-wide field (`2^bits - 1`), `bits` limited to 32.
 fn field_max(bits: u32) -> u32 {

@@ -11,8 +11,8 @@
 
 use std::fmt;
 
-use super::motors::MotorSpec;
 use super::protocol::{ProtocolError, float_to_uint, uint_to_float};
+use crate::actuator::MotorSpec;
 
 /// Offset of the temperature byte: °C = `byte6 - 40`.
 const TEMPERATURE_OFFSET_C: f64 = 40.0;

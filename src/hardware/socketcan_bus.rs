@@ -7,7 +7,8 @@
 //!   [`BusError::TxQueueFull`] after one short retry, instead of blocking the loop.
 //! * Own frames are not looped back to this socket.
 
-use super::transport::{BusError, CanTransport, Frame};
+use super::transport::{CanTransport, Frame};
+use crate::actuator::BusError;
 use socketcan::{CanFilter, CanFrame, CanSocket, EmbeddedFrame, Frame as _, Socket, SocketOptions, StandardId, id};
 use std::io::ErrorKind;
 use std::time::Duration;

@@ -4,8 +4,8 @@
 //! or virtual interfaces) and [`super::virtual_bus`] (in-process, for tests and dry runs).
 //! Bus trouble is surfaced as [`BusError`] so the driver can count and trip, never hidden.
 
+use crate::actuator::BusError;
 use std::time::Duration;
-use thiserror::Error;
 
 /// One classical CAN 2.0A frame (11-bit id, up to 8 data bytes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -31,34 +31,6 @@ impl Frame {
     pub fn payload(&self) -> &[u8] {
         &self.data[..usize::from(self.len)]
     }
-}
-
-/// Bus-level failures.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum BusError {
-    /// The controller went bus-off (too many errors); it restarts if `restart-ms` is set.
-    #[error("CAN bus-off")]
-    BusOff,
-    /// Frames are not acknowledged: no powered node on the bus (motor off, wiring).
-    #[error("CAN frames not acknowledged (is the motor powered and the bus terminated?)")]
-    NoAck,
-    /// The transmit queue is full (ENOBUFS), typically because nothing acknowledges.
-    #[error("CAN transmit queue full (ENOBUFS): nothing acknowledges the frames")]
-    TxQueueFull,
-    /// Another error frame from the controller.
-    #[error("CAN error frame: {0}")]
-    ErrorFrame(String),
-    /// The peer of a virtual bus is gone.
-    #[error("the bus is closed")]
-    Closed,
-    /// An OS error on the socket.
-    #[error("CAN socket error on '{iface}': {message}")]
-    Io {
-        /// Interface name.
-        iface: String,
-        /// OS message.
-        message: String,
-    },
 }
 
 /// Send and receive classical CAN frames.

@@ -1,7 +1,8 @@
 //! An in-process CAN bus: two connected ends (host and device) over channels. Every frame
 //! sent on one end is received on the other, in order; nothing is looped back.
 
-use super::transport::{BusError, CanTransport, Frame};
+use super::transport::{CanTransport, Frame};
+use crate::actuator::BusError;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, TryRecvError, channel};
 use std::time::Duration;
 

@@ -9,7 +9,7 @@
 //!   outside motor mode commands are replied to but ignored; the last command is **kept**
 //!   across exit/enter (the old firmware's dangerous habit, which the driver must defuse);
 //! * the motor law `τ = kp·(p_des − p) + kd·(v_des − v) + τ_ff`, clamped to ±t_max, integrated
-//!   with the plant through the one firmware law of [`crate::sim::firmware`] (RK4, ≤ 1 ms
+//!   with the plant through the one firmware law of [`crate::hardware::firmware`] (RK4, ≤ 1 ms
 //!   substeps, the law re-evaluated at every stage); the largest |τ| applied is kept
 //!   ([`VirtualMotor::peak_abs_torque_nm`]); replies are quantised by the real encoding and the
 //!   position wraps every 65536 counts like the firmware's;
@@ -21,13 +21,15 @@
 //! (deterministic, for tests and the in-process bus); [`Clocking::RealTime`] advances by the
 //! elapsed wall time (for `pendulum virtual-motor` on a (v)CAN interface).
 
-use super::motors::MotorSpec;
-use super::protocol::{MotorCommand, SpecialFrame, decode_command};
+use super::protocol::{SpecialFrame, decode_command};
 use super::reply::encode_reply;
-use super::transport::{BusError, CanTransport, Frame};
+use super::transport::{CanTransport, Frame};
+use crate::actuator::BusError;
+use crate::actuator::MotorCommand;
+use crate::actuator::MotorSpec;
+use crate::hardware::firmware::Firmware;
+use crate::plant::Scheme;
 use crate::plant::{PendulumParams, State};
-use crate::sim::Integrator;
-use crate::sim::firmware::Firmware;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -84,7 +86,7 @@ impl VirtualMotor {
     /// The actuator saturates at the variant's peak torque (the plant's own limit is not used).
     pub fn new(spec: MotorSpec, motor_id: u8, plant: PendulumParams, x0: State) -> Self {
         Self {
-            firmware: Firmware::new(plant, spec.peak_torque_nm, Integrator::Rk4),
+            firmware: Firmware::new(plant, spec.peak_torque_nm, Scheme::Rk4),
             spec,
             motor_id,
             x: x0,

@@ -6,8 +6,8 @@
 //! the torque column through the simulator's RK4 (zero-order hold at each row's step) from the
 //! first row's state, to show how far the plan is from what the plant really does.
 
+use crate::plant::Scheme;
 use crate::plant::{PendulumParams, State};
-use crate::sim::Integrator;
 use crate::traj::Trajectory;
 use serde::Serialize;
 
@@ -50,7 +50,7 @@ pub fn replay_open_loop(params: &PendulumParams, traj: &Trajectory) -> State {
     let mut x = State::new(first.pos_rad, first.vel_rad_s);
     let t = traj.time_s();
     for k in 0..traj.len() - 1 {
-        x = Integrator::Rk4.step(params, &x, traj.torque_nm()[k], t[k + 1] - t[k]);
+        x = Scheme::Rk4.step(params, &x, traj.torque_nm()[k], t[k + 1] - t[k]);
     }
     x
 }
@@ -75,7 +75,7 @@ mod tests {
         let mut x = State::new(1.0, 0.0);
         let (mut pos, mut vel) = (vec![x.theta_rad], vec![0.0]);
         for _ in 0..10 {
-            x = Integrator::Rk4.step(&p, &x, 0.0, 0.01);
+            x = Scheme::Rk4.step(&p, &x, 0.0, 0.01);
             pos.push(x.theta_rad);
             vel.push(x.omega_rad_s);
         }

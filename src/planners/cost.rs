@@ -15,7 +15,8 @@
 
 #![allow(non_snake_case)]
 
-use super::model::{PlanModel, Scheme};
+use super::model::PlanModel;
+use crate::plant::Scheme;
 use crate::plant::{PendulumParams, State};
 use nalgebra::{SMatrix, SVector, Vector2};
 

@@ -16,9 +16,10 @@
 //! the defects come from central differences of their exact Jacobians.
 
 use super::fddp::{FddpPlanner, FddpSettings};
-use super::model::{PlanModel, Scheme};
+use super::model::PlanModel;
 use super::sqp::{Element, Nlp, SqpSettings, solve};
 use super::{IterRecord, Plan, PlanError, PlanProblem, Planner, SolveInfo, check_range};
+use crate::plant::Scheme;
 use crate::traj::Trajectory;
 use nalgebra::{DMatrix, SMatrix, Vector2};
 

@@ -19,8 +19,9 @@
 //! (the reference's URDF gives Pinocchio a joint inertia of 2·m·l² and no damping); the output
 //! has N + 1 rows at t = k·dt (the reference stretches N rows over N·dt).
 use super::boxqp::solve_box_qp;
-use super::model::{PlanModel, Scheme};
+use super::model::PlanModel;
 use super::{IterRecord, Plan, PlanError, PlanProblem, Planner, SolveInfo, check_range, knots_to_trajectory};
+use crate::plant::Scheme;
 use crate::plant::State;
 use nalgebra::{Matrix2, Vector2};
 

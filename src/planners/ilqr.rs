@@ -24,8 +24,8 @@
 
 use super::boxqp::solve_box_qp;
 use super::cost::{CostWeights, Formulation, RefPendulum2, RefPendulum3};
-use super::model::Scheme;
 use super::{IterRecord, Plan, PlanError, PlanProblem, Planner, SolveInfo, check_range, knots_to_trajectory};
+use crate::plant::Scheme;
 use crate::plant::State;
 use nalgebra::{SMatrix, SVector};
 

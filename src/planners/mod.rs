@@ -27,7 +27,6 @@ use crate::traj::{TrajError, Trajectory};
 use thiserror::Error;
 
 pub use check::{LimitCheck, check_limits, replay_open_loop};
-pub use model::Scheme;
 
 /// Start, goal and plant of a planning problem.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -15,55 +15,12 @@
 
 #![allow(non_snake_case)]
 
-use crate::plant::PendulumParams;
+use crate::plant::{PendulumParams, Scheme};
 use nalgebra::{Matrix2, Vector2};
 use std::f64::consts::FRAC_2_PI;
-use std::fmt;
-use std::str::FromStr;
 
 /// Velocity scale of the smoothed Coulomb friction, rad/s.
 pub const COULOMB_SMOOTHING_RAD_S: f64 = 0.01;
-
-/// A fixed-step discretisation of the planning model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Scheme {
-    /// Explicit Euler.
-    Euler,
-    /// Semi-implicit (symplectic) Euler, as Crocoddyl integrates.
-    SemiImplicitEuler,
-    /// Classic fourth-order Runge–Kutta.
-    #[default]
-    Rk4,
-}
-
-impl Scheme {
-    /// The name used in presets.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Scheme::Euler => "euler",
-            Scheme::SemiImplicitEuler => "semi_implicit_euler",
-            Scheme::Rk4 => "rk4",
-        }
-    }
-}
-
-impl fmt::Display for Scheme {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-impl FromStr for Scheme {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "euler" => Ok(Scheme::Euler),
-            "semi_implicit_euler" => Ok(Scheme::SemiImplicitEuler),
-            "rk4" | "runge_kutta" => Ok(Scheme::Rk4),
-            _ => Err("is not an integration scheme (accepted: euler, semi_implicit_euler, rk4)".into()),
-        }
-    }
-}
 
 /// The continuous planning model ẋ = f(x, u) with x = [θ, θ̇].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -208,7 +165,7 @@ mod tests {
         let p = PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None, 2.5);
         let m = PlanModel::new(&p);
         let x = crate::plant::State::new(1.0, -0.5);
-        let sim = crate::sim::Integrator::Rk4.step(&p, &x, 1.2, 0.01);
+        let sim = crate::plant::Scheme::Rk4.step(&p, &x, 1.2, 0.01);
         let ours = m.step(Scheme::Rk4, &x.to_vector(), 1.2, 0.01);
         assert!((ours - sim.to_vector()).amax() < 1e-14);
     }

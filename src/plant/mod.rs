@@ -13,6 +13,7 @@
 pub mod angle;
 pub mod dynamics;
 pub mod energy;
+pub mod integrate;
 pub mod kinematics;
 pub mod linearize;
 pub mod params;
@@ -22,6 +23,7 @@ pub mod taylor;
 pub use angle::wrap_pi;
 pub use dynamics::{forward_dynamics, inverse_dynamics, rhs};
 pub use energy::{kinetic_energy_j, potential_energy_j, total_energy_j};
+pub use integrate::Scheme;
 pub use kinematics::{forward_kinematics, inverse_kinematics};
 pub use linearize::linearize;
 pub use params::PendulumParams;

@@ -11,7 +11,7 @@
 //! partial last line, which [`super::read::RecordingReader`] skips).
 
 use super::RecordError;
-use crate::runtime::Telemetry;
+use crate::telemetry::Telemetry;
 use crate::traj::write_e18;
 use std::fs::File;
 use std::io::{BufWriter, Write};

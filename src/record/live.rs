@@ -9,7 +9,7 @@
 
 use super::recorder::Recorder;
 use super::{RecordError, RecordingMeta};
-use crate::runtime::Telemetry;
+use crate::telemetry::Telemetry;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};

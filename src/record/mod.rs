@@ -13,7 +13,6 @@
 //! `src/record/rrd.rs` is the only file in the crate that imports `rerun`. See
 //! `docs/recording.md` for the entity tree, the CSV columns and the crash behaviour.
 
-pub mod credit;
 pub mod csv_sink;
 pub mod live;
 pub mod read;
@@ -21,7 +20,6 @@ mod recorder;
 pub mod replay;
 pub mod rrd;
 
-pub use credit::{CreditClock, Credits, credit_clock};
 pub use read::{RecordedRow, RecordingReader};
 pub use recorder::{FOOTER_MAX_SESSION_S, Recorder, RecorderConfig, RecorderSummary, spawn};
 

@@ -1,11 +1,10 @@
 //! The recorder: one consumer of the telemetry queue feeding the Rerun and CSV sinks.
 
-use super::credit::Credits;
 use super::csv_sink::CsvSink;
 use super::live::Live;
 use super::rrd::RrdSink;
 use super::{BATCH_S, RecordError, RecordingMeta};
-use crate::runtime::{EventKind, SessionReport, SessionState, Telemetry};
+use crate::telemetry::{EventKind, SessionReport, SessionState, Telemetry};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
@@ -284,15 +283,15 @@ fn log_report(r: &RrdSink, report: Option<&SessionReport>, s: &RecorderSummary) 
     r.document("meta/summary", &md)
 }
 
-/// Run a recorder on its own thread until every sender of `rx` is gone; each consumed sample
-/// grants one credit to `credits` (unpaced runs, see [`super::credit`]).
+/// Run a recorder on its own thread until every sender of `rx` is gone.
 ///
-/// `on_failure` runs once, on the recorder thread, when a file sink first fails: the caller
-/// stops the session there (a session whose record is lost is a failed session).
+/// `after_each` runs after each sample is written (a fast run grants its credit clock the next
+/// tick there); `on_failure` runs once, when a file sink first fails: the caller stops the
+/// session there (a session whose record is lost is a failed session).
 pub fn spawn(
     rx: Receiver<Telemetry>,
     mut rec: Recorder,
-    credits: Option<Credits>,
+    after_each: Option<Box<dyn Fn() + Send>>,
     on_failure: Box<dyn Fn() + Send>,
 ) -> std::io::Result<JoinHandle<Recorder>> {
     std::thread::Builder::new().name("pendulum-recorder".into()).spawn(move || {
@@ -301,8 +300,8 @@ pub fn spawn(
             match rx.recv_timeout(Duration::from_millis(10)) {
                 Ok(t) => {
                     rec.push(&t);
-                    if let Some(c) = &credits {
-                        c.grant(1);
+                    if let Some(f) = &after_each {
+                        f();
                     }
                 }
                 Err(RecvTimeoutError::Timeout) => rec.poll(),

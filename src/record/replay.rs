@@ -14,10 +14,10 @@
 
 use super::RecordError;
 use super::read::{RecordedRow, RecordingReader};
+use crate::actuator::{CommandGains, command_from_output};
 use crate::controllers::{Controller, Measurement};
 use crate::plant::State;
-use crate::runtime::safety::{CommandGains, command_from_output};
-use crate::script::checks::angle_diff;
+use crate::plant::wrap_pi;
 use serde::Serialize;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -117,7 +117,8 @@ impl Diff {
             time_s: r.time_s - start,
         };
         let replayed = match self.controller.control(&m) {
-            Ok(out) => command_from_output(&out, &self.gains).map_or(f64::NAN, |c| c.torque_nm),
+            Ok(out) => command_from_output(out.pos_rad, out.vel_rad_s, out.torque_nm, &self.gains)
+                .map_or(f64::NAN, |c| c.torque_nm),
             Err(_) => f64::NAN,
         };
         let recorded = r.des_torque_nm.unwrap_or(r.torque_nm);
@@ -167,7 +168,7 @@ pub fn replay(
             s.max_abs_des_torque_nm = Some(s.max_abs_des_torque_nm.unwrap_or(0.0).max(d.abs()));
         }
         if s.swing_up_time_s.is_none()
-            && angle_diff(r.pos_rad, PI).abs() <= SWING_UP_POS_TOL_RAD
+            && wrap_pi(r.pos_rad - PI).abs() <= SWING_UP_POS_TOL_RAD
             && r.vel_rad_s.abs() <= SWING_UP_VEL_TOL_RAD_S
         {
             s.swing_up_time_s = Some(r.time_s);

@@ -17,7 +17,7 @@
 //! switches, the session event log) and static `/meta/info`, `/meta/profile`, `/meta/summary`.
 
 use super::{RecordError, RecordingMeta};
-use crate::runtime::Telemetry;
+use crate::telemetry::Telemetry;
 use rerun::log::ChunkBatcherConfig;
 use rerun::sink::{FileSink, GrpcSink, LogSink};
 use rerun::{LineStrips2D, Points2D, RecordingStream, RecordingStreamBuilder, Scalars, TextDocument, TextLog};

@@ -1,7 +1,6 @@
 //! The loop's settings, taken from a validated profile.
 
-use super::safety::CommandGains;
-use crate::actuator::TorqueEnvelope;
+use crate::actuator::{CommandGains, TorqueEnvelope};
 use crate::config::{Profile, SafetyLimits};
 use crate::plant::PendulumParams;
 

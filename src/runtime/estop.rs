@@ -5,7 +5,7 @@
 //! A signal number may be stored with it so the recorded cause is `signal`, not `estop`. Only
 //! the loop clears it, on an accepted `Reset`.
 
-use super::state::Fault;
+use crate::telemetry::Fault;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 

@@ -1,7 +1,7 @@
 //! The session runtime: the real-time control thread, its clocks, the arming state machine,
 //! the safety envelope, the e-stop latch and telemetry.
 //!
-//! One named OS thread owns the period, the [`Motor`] and the controller. Each tick:
+//! One named OS thread owns the period, the [`crate::actuator::Motor`] and the controller. Each tick:
 //! e-stop latch → operator commands → exchange with the motor (the command computed last
 //! tick) → limit checks → controller → torque clamp → telemetry. The same loop runs paced
 //! ([`RealClock`], absolute deadlines) for sessions and unpaced ([`FastClock`], simulated
@@ -12,7 +12,7 @@
 //! use pendulum::runtime::{Command, SessionBuilder, SessionConfig};
 //! # fn demo(profile: &pendulum::config::Profile) -> Result<(), Box<dyn std::error::Error>> {
 //! let cfg = SessionConfig::from_profile(profile);
-//! let motor = Box::new(pendulum::sim::motor::SimMotor::from_profile(profile)?);
+//! let motor = Box::new(pendulum::hardware::sim_motor::SimMotor::from_profile(profile)?);
 //! let controller = Box::new(pendulum::controllers::ZeroTorque);
 //! let session = SessionBuilder::new(cfg)
 //!     .fast()
@@ -28,19 +28,18 @@
 pub mod clock;
 mod commands;
 pub mod config;
+pub mod credit;
 pub mod estop;
-pub mod loop_;
-pub mod motor;
 pub mod realtime;
 pub mod safety;
 pub mod session;
-pub mod state;
-pub mod telemetry;
+pub mod tick;
+pub mod timing;
 
 pub use clock::{Clock, FastClock, RealClock, ScriptedClock, TickTiming};
+pub use commands::Command;
 pub use config::SessionConfig;
+pub use credit::{Credits, credit_clock};
 pub use estop::EStopLatch;
-pub use motor::{HwError, Motor, MotorState};
-pub use session::{RuntimeError, SessionBuilder, SessionHandle, SessionReport};
-pub use state::{Command, EventKind, Fault, SessionEvent, SessionState};
-pub use telemetry::{LoopStats, Telemetry};
+pub use session::{RuntimeError, SessionBuilder, SessionHandle};
+pub use tick::EVENT_CAPACITY;

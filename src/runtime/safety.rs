@@ -13,11 +13,10 @@
 //! * A first-order thermal estimate of the RMS torque ([`ThermalEstimate`]) warns at 90 % of
 //!   `rms_torque_limit_nm` and trips above it.
 
-use super::motor::MotorState;
-use super::state::Fault;
+use crate::actuator::MotorCommand;
+use crate::actuator::MotorState;
 use crate::config::SafetyLimits;
-use crate::controllers::Output;
-use crate::hardware::MotorCommand;
+use crate::telemetry::Fault;
 
 /// The trip caused by a reply, if any (velocity first, then position, then motor code).
 pub fn check_reply(limits: &SafetyLimits, m: &MotorState) -> Option<Fault> {
@@ -34,29 +33,6 @@ pub fn check_reply(limits: &SafetyLimits, m: &MotorState) -> Option<Fault> {
         Some(code) if code != 0 => Some(Fault::MotorError(code)),
         _ => None,
     }
-}
-
-/// Motor-side gains used for controllers that ask for a position or velocity.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct CommandGains {
-    /// kp, N·m/rad.
-    pub kp: f64,
-    /// kd, N·m·s/rad.
-    pub kd: f64,
-    /// Torque clamp, N·m.
-    pub torque_limit_nm: f64,
-}
-
-/// Turn a controller output into a clamped motor command, or the trip it causes.
-pub fn command_from_output(out: &Output, g: &CommandGains) -> Result<MotorCommand, Fault> {
-    let finite = |v: Option<f64>| v.is_none_or(f64::is_finite);
-    if !(finite(out.pos_rad) && finite(out.vel_rad_s) && finite(out.torque_nm)) {
-        return Err(Fault::ControllerNonFinite);
-    }
-    let (pos_rad, kp) = out.pos_rad.map_or((0.0, 0.0), |p| (p, g.kp));
-    let (vel_rad_s, kd) = out.vel_rad_s.map_or((0.0, 0.0), |v| (v, g.kd));
-    let torque_nm = out.torque_nm.unwrap_or(0.0).clamp(-g.torque_limit_nm, g.torque_limit_nm);
-    Ok(MotorCommand { pos_rad, vel_rad_s, kp, kd, torque_nm })
 }
 
 /// First-order thermal estimate of the RMS torque: the mean square follows τ² with the time
@@ -182,21 +158,6 @@ mod tests {
         assert_eq!(check_reply(&l, &MotorState { vel_rad_s: f64::NAN, ..ok }), Some(Fault::VelocityLimit));
         assert_eq!(check_reply(&l, &MotorState { error_code: Some(2), ..ok }), Some(Fault::MotorError(2)));
         assert_eq!(check_reply(&l, &MotorState { error_code: Some(0), ..ok }), None);
-    }
-
-    #[test]
-    fn outputs_become_clamped_commands() {
-        let g = CommandGains { kp: 3.0, kd: 0.2, torque_limit_nm: 2.5 };
-        let c = command_from_output(&Output::torque(9.0), &g).unwrap();
-        assert_eq!(c, MotorCommand { torque_nm: 2.5, ..MotorCommand::ZERO });
-        let out = Output { pos_rad: Some(1.0), vel_rad_s: None, torque_nm: None };
-        assert_eq!(
-            command_from_output(&out, &g).unwrap(),
-            MotorCommand { pos_rad: 1.0, kp: 3.0, ..MotorCommand::ZERO }
-        );
-        assert_eq!(command_from_output(&Output::torque(f64::NAN), &g), Err(Fault::ControllerNonFinite));
-        let inf = Output { vel_rad_s: Some(f64::INFINITY), ..Output::NONE };
-        assert_eq!(command_from_output(&inf, &g), Err(Fault::ControllerNonFinite));
     }
 
     #[test]

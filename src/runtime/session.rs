@@ -7,14 +7,15 @@
 //! and disabled before the thread returns its [`SessionReport`].
 
 use super::clock::{Clock, FastClock, RealClock};
+use super::commands::Command;
 use super::config::SessionConfig;
 use super::estop::EStopLatch;
-use super::loop_::{Flow, Runner};
-use super::motor::Motor;
-use super::state::{Command, Fault, SessionEvent, SessionState};
-use super::telemetry::{LoopStats, StatsAccumulator, Telemetry};
+use super::tick::{Flow, Runner};
+use super::timing::StatsAccumulator;
+use crate::actuator::Motor;
 use crate::controllers::Controller;
-use crate::hardware::MotorCommand;
+use crate::telemetry::{LoopStats, Telemetry};
+use crate::telemetry::{SessionEvent, SessionReport};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::mpsc::{self, Receiver, Sender, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex, PoisonError};
@@ -36,27 +37,6 @@ pub enum RuntimeError {
     ThreadPanicked,
 }
 
-/// What a finished session reports.
-#[derive(Debug, Clone)]
-pub struct SessionReport {
-    /// The last sample.
-    pub last: Telemetry,
-    /// Final state.
-    pub state: SessionState,
-    /// The latched cause, if any.
-    pub fault: Option<Fault>,
-    /// Whether the motor ended disabled (always true unless `disable` failed).
-    pub motor_disabled: bool,
-    /// The last command sent to the motor.
-    pub last_command: Option<MotorCommand>,
-    /// Loop statistics.
-    pub stats: LoopStats,
-    /// Everything that happened.
-    pub events: Vec<SessionEvent>,
-    /// Events after the first [`super::loop_::EVENT_CAPACITY`], counted but not kept.
-    pub events_not_kept: u64,
-}
-
 /// Sets up a session before its thread starts.
 pub struct SessionBuilder {
     cfg: SessionConfig,
@@ -65,13 +45,22 @@ pub struct SessionBuilder {
     recorder: Option<SyncSender<Telemetry>>,
     events: Option<SyncSender<SessionEvent>>,
     estop: EStopLatch,
+    perturber: Option<crate::hardware::sim_motor::Perturber>,
 }
 
 impl SessionBuilder {
     /// A paced session (real clock at the configured period).
     pub fn new(cfg: SessionConfig) -> Self {
         let clock = Box::new(RealClock::new(cfg.period_s));
-        Self { cfg, clock, schedule: Vec::new(), recorder: None, events: None, estop: EStopLatch::new() }
+        Self {
+            cfg,
+            clock,
+            schedule: Vec::new(),
+            recorder: None,
+            events: None,
+            estop: EStopLatch::new(),
+            perturber: None,
+        }
     }
     /// Run unpaced on simulated time.
     pub fn fast(self) -> Self {
@@ -104,12 +93,18 @@ impl SessionBuilder {
         self.events = Some(tx);
         rx
     }
+    /// Let `Command::Perturb` kick the simulated pendulum through this handle.
+    pub fn perturber(mut self, p: Option<crate::hardware::sim_motor::Perturber>) -> Self {
+        self.perturber = p;
+        self
+    }
     /// Start the control thread with `motor` and `controller`.
     pub fn spawn(self, motor: Box<dyn Motor>, controller: Box<dyn Controller>) -> Result<SessionHandle, RuntimeError> {
         let (tx, rx) = mpsc::channel();
         let shared = Shared::default();
         let mut runner = Runner::new(self.cfg, motor, controller, self.estop.clone(), rx, self.schedule);
         runner.event_tx = self.events;
+        runner.perturber = self.perturber;
         let (out, clock, recorder) = (shared.clone(), self.clock, self.recorder);
         let thread = std::thread::Builder::new()
             .name("pendulum-control".into())

@@ -1,9 +1,9 @@
 //! Assertions of a scenario, evaluated online (one sample at a time, nothing stored).
 
 use crate::config::scenario::{Asserts, StateCondition};
-use crate::runtime::{EventKind, SessionReport, Telemetry};
+use crate::plant::wrap_pi;
+use crate::telemetry::{EventKind, SessionReport, Telemetry};
 use serde::Serialize;
-use std::f64::consts::PI;
 
 /// One checked statement: a JUnit test case.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -23,15 +23,9 @@ impl Check {
     }
 }
 
-/// `a − b` wrapped to (−π, π].
-pub fn angle_diff(a: f64, b: f64) -> f64 {
-    let d = (a - b).rem_euclid(2.0 * PI);
-    if d > PI { d - 2.0 * PI } else { d }
-}
-
 /// Whether sample `t` satisfies `c`.
 pub fn holds(c: &StateCondition, t: &Telemetry) -> bool {
-    let pos = c.pos_tol_rad.is_none_or(|tol| angle_diff(t.pos_rad, c.target.theta_rad).abs() <= tol);
+    let pos = c.pos_tol_rad.is_none_or(|tol| wrap_pi(t.pos_rad - c.target.theta_rad).abs() <= tol);
     let vel = c.vel_tol_rad_s.is_none_or(|tol| (t.vel_rad_s - c.target.omega_rad_s).abs() <= tol);
     let session = c.session.as_deref().is_none_or(|s| s == t.state.as_str());
     let motor = c.motor_enabled.is_none_or(|m| m == t.motor_enabled);
@@ -138,17 +132,5 @@ impl Tracker {
             out.push(Check::new("assert.final_state", ok, msg));
         }
         out
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn wrapped_angles() {
-        assert!((angle_diff(3.0 * PI, PI)).abs() < 1e-12);
-        assert!((angle_diff(-PI + 0.1, PI) - 0.1).abs() < 1e-12);
-        assert!((angle_diff(0.2, 0.0) - 0.2).abs() < 1e-12);
     }
 }

@@ -3,7 +3,7 @@
 //! The control thread is the runtime's own ([`SessionBuilder`]); this module only supervises
 //! it: it consumes every sample (writing the recording, tracking the assertions, walking the
 //! steps) and queues the steps' commands. In fast mode the loop runs on a credit clock with a
-//! window of one tick ([`crate::record::credit`]): tick `k + 1` starts only after the
+//! window of one tick ([`crate::runtime::credit`]): tick `k + 1` starts only after the
 //! supervisor has seen sample `k`, so a scenario gives the same samples on every run and every
 //! machine. Paced mode (requested by the scenario, or on hardware) runs in real time and the
 //! supervisor reacts within a few milliseconds. SIGINT/SIGTERM/SIGHUP trip the e-stop and
@@ -18,10 +18,10 @@ pub use checks::{Check, Tracker};
 use crate::config::scenario::{Mode, ProfileRef, Scenario, Step};
 use crate::config::{MotorBackend, Profile};
 use crate::controllers::{Controller, build_controller};
-use crate::hardware::backend::open_can_motor;
-use crate::record::{Credits, Recorder, RecorderConfig, RecorderSummary, RecordingMeta, credit_clock};
-use crate::runtime::{Motor, SessionBuilder, SessionConfig, SessionHandle, SessionReport, Telemetry};
-use crate::sim::motor::SimMotor;
+use crate::record::{Recorder, RecorderConfig, RecorderSummary, RecordingMeta};
+use crate::runtime::{Credits, credit_clock};
+use crate::runtime::{SessionBuilder, SessionConfig, SessionHandle};
+use crate::telemetry::{SessionReport, Telemetry};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
@@ -95,7 +95,7 @@ struct Prepared {
     profile: Profile,
     controller: Box<dyn Controller>,
     switches: Vec<Box<dyn Controller>>,
-    motor: Box<dyn Motor>,
+    motor: crate::session::OpenedMotor,
     mode: Mode,
 }
 
@@ -116,14 +116,10 @@ fn prepare(sc: &Scenario, opts: &ScriptOptions) -> Result<Prepared, ScriptError>
             &"'x0', 'perturb' and mode \"fast\" need the simulated motor (the profile's backend is \"can\")",
         ));
     }
-    let motor: Box<dyn Motor> = if on_hardware {
-        Box::new(
-            open_can_motor(&profile)
-                .map_err(|e| ScriptError::Failed(format!("{e} (motor on {})", profile.motor.interface)))?,
-        )
-    } else {
-        Box::new(SimMotor::from_profile(&profile).map_err(input)?.with_state(sc.x0.unwrap_or(profile.sim.x0)))
-    };
+    let motor = crate::session::open_motor(&profile, on_hardware, sc.x0).map_err(|e| match e {
+        crate::session::SessionError::Sim(e) => input(e),
+        e => ScriptError::Failed(e.to_string()),
+    })?;
     let mode = if on_hardware { Mode::Paced } else { sc.mode.unwrap_or(Mode::Fast) };
     Ok(Prepared { profile, controller, switches, motor, mode })
 }
@@ -148,7 +144,10 @@ pub fn run_scenario(sc: &Scenario, opts: &ScriptOptions) -> Result<ScriptOutcome
     let mut tracker = Tracker::new(&sc.asserts);
     let mut steps = Steps::new(sc.steps.clone(), p.switches);
     let started = Instant::now();
-    let handle = builder.spawn(p.motor, p.controller).map_err(|e| ScriptError::Failed(e.to_string()))?;
+    let handle = builder
+        .perturber(p.motor.perturber)
+        .spawn(p.motor.motor, p.controller)
+        .map_err(|e| ScriptError::Failed(e.to_string()))?;
     supervise(&handle, &rx, credits.as_ref(), opts, &mut rec, &mut tracker, &mut steps);
     let report = handle.join().map_err(|e| ScriptError::Failed(e.to_string()))?;
     if !steps.is_done() {

@@ -9,7 +9,8 @@
 use super::checks::{Check, describe, holds};
 use crate::config::scenario::Step;
 use crate::controllers::Controller;
-use crate::runtime::{Command, EventKind, SessionReport, Telemetry};
+use crate::runtime::Command;
+use crate::telemetry::{EventKind, SessionReport, Telemetry};
 use std::collections::VecDeque;
 
 /// A command that was sent, to match with the event log afterwards.

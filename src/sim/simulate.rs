@@ -14,8 +14,8 @@
 //! random pushes); [`SimHooks::plant`] may swap the plant parameters at any time (model
 //! mismatch: the controller keeps its own model).
 
-use super::integrator::Integrator;
 use crate::controllers::{ControlError, Controller, Measurement};
+use crate::plant::Scheme;
 use crate::plant::{PendulumParams, State};
 use thiserror::Error;
 
@@ -29,7 +29,7 @@ pub struct SimSpec {
     /// Step, s.
     pub dt_s: f64,
     /// Integration scheme.
-    pub integrator: Integrator,
+    pub integrator: Scheme,
 }
 
 /// A simulated run: one entry per step (initial state not included).
@@ -166,7 +166,7 @@ mod tests {
 
     fn run(tf: f64, dt: f64) -> SimResult {
         let p = PendulumParams::reference_benchmark();
-        let spec = SimSpec { t0_s: 0.0, tf_s: tf, dt_s: dt, integrator: Integrator::Rk4 };
+        let spec = SimSpec { t0_s: 0.0, tf_s: tf, dt_s: dt, integrator: Scheme::Rk4 };
         simulate(&p, State::new(1.0, 0.0), &spec, &mut ZeroTorque, &mut NoHooks).unwrap()
     }
 
@@ -197,7 +197,7 @@ mod tests {
             }
         }
         let p = PendulumParams::reference_benchmark();
-        let spec = SimSpec { t0_s: 0.0, tf_s: 1.0, dt_s: 0.01, integrator: Integrator::Rk4 };
+        let spec = SimSpec { t0_s: 0.0, tf_s: 1.0, dt_s: 0.01, integrator: Scheme::Rk4 };
         let base = simulate(&p, State::DOWN, &spec, &mut ZeroTorque, &mut NoHooks).unwrap();
         let pushed = simulate(&p, State::DOWN, &spec, &mut ZeroTorque, &mut Push).unwrap();
         assert_eq!(base.final_state(), State::DOWN, "a hanging pendulum stays down");
@@ -212,7 +212,7 @@ mod tests {
     #[test]
     fn rejects_bad_specs() {
         let p = PendulumParams::reference_benchmark();
-        let mut spec = SimSpec { t0_s: 0.0, tf_s: 1.0, dt_s: 0.0, integrator: Integrator::Rk4 };
+        let mut spec = SimSpec { t0_s: 0.0, tf_s: 1.0, dt_s: 0.0, integrator: Scheme::Rk4 };
         let e = simulate(&p, State::DOWN, &spec, &mut ZeroTorque, &mut NoHooks).unwrap_err();
         assert!(e.to_string().contains("'dt' = 0"));
         spec.dt_s = 0.01;

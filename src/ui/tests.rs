@@ -4,7 +4,7 @@
 use super::render;
 use crate::app::{AppEvent, AppState, Confirm, Mode, PresetEntry, ProfileSummary, update};
 use crate::config::Profile;
-use crate::runtime::{EventKind, Fault, LoopStats, SessionEvent, SessionState, Telemetry};
+use crate::telemetry::{EventKind, Fault, LoopStats, SessionEvent, SessionState, Telemetry};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 

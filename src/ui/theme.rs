@@ -1,6 +1,6 @@
 //! Colours and emphasis; with `NO_COLOR` only bold/reverse remain.
 
-use crate::runtime::SessionState;
+use crate::telemetry::SessionState;
 use ratatui::style::{Color, Modifier, Style};
 
 /// The console's styles.

@@ -5,13 +5,13 @@
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use divan::Bencher;
-use pendulum::hardware::MotorSpec;
+use pendulum::actuator::Motor;
+use pendulum::actuator::MotorCommand;
+use pendulum::actuator::MotorSpec;
 use pendulum::hardware::driver::CanMotor;
-use pendulum::hardware::protocol::MotorCommand;
 use pendulum::hardware::virtual_bus::virtual_bus;
 use pendulum::hardware::virtual_motor::{Clocking, VirtualMotor};
 use pendulum::plant::{PendulumParams, State};
-use pendulum::runtime::motor::Motor;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;

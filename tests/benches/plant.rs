@@ -7,8 +7,9 @@
 use divan::{Bencher, black_box};
 use pendulum::config::Profile;
 use pendulum::controllers::{Measurement, build_controller};
+use pendulum::plant::Scheme;
 use pendulum::plant::{PendulumParams, State};
-use pendulum::sim::{Integrator, NoHooks, SimSpec, simulate};
+use pendulum::sim::{NoHooks, SimSpec, simulate};
 
 fn main() {
     divan::main();
@@ -18,13 +19,13 @@ fn main() {
 fn rk4_step(b: Bencher) {
     let p = PendulumParams::reference_benchmark();
     let x = State::new(1.0, 0.3);
-    b.bench(|| Integrator::Rk4.step(black_box(&p), black_box(&x), black_box(0.5), 1e-3));
+    b.bench(|| Scheme::Rk4.step(black_box(&p), black_box(&x), black_box(0.5), 1e-3));
 }
 
 #[divan::bench(args = ["none", "energy-shaping-lqr"])]
 fn simulate_10s_dt_1ms(b: Bencher, controller: &str) {
     let profile = Profile::builtin_sim(&[]).unwrap();
-    let spec = SimSpec { t0_s: 0.0, tf_s: 10.0, dt_s: 1e-3, integrator: Integrator::Rk4 };
+    let spec = SimSpec { t0_s: 0.0, tf_s: 10.0, dt_s: 1e-3, integrator: Scheme::Rk4 };
     b.bench_local(|| {
         let (mut c, _) = build_controller(controller, &profile).unwrap();
         simulate(&profile.pendulum, State::DOWN, &spec, c.as_mut(), &mut NoHooks).unwrap()

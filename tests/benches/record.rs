@@ -12,7 +12,7 @@
 use divan::Bencher;
 use pendulum::config::Profile;
 use pendulum::record::{Recorder, RecorderConfig, RecordingMeta};
-use pendulum::runtime::{SessionState, Telemetry};
+use pendulum::telemetry::{SessionState, Telemetry};
 use std::path::Path;
 use std::time::Instant;
 

@@ -12,9 +12,10 @@
 use divan::Bencher;
 use pendulum::config::Profile;
 use pendulum::controllers::build_controller;
+use pendulum::hardware::sim_motor::SimMotor;
 use pendulum::plant::State;
-use pendulum::runtime::{Command, LoopStats, SessionBuilder, SessionConfig};
-use pendulum::sim::motor::SimMotor;
+use pendulum::runtime::{Command, SessionBuilder, SessionConfig};
+use pendulum::telemetry::LoopStats;
 
 fn main() {
     // divan's own rule: benchmarking needs `--bench` (cargo bench passes it); otherwise test mode.

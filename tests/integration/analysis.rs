@@ -8,8 +8,8 @@ use pendulum::analysis::progress::Progress;
 use pendulum::analysis::{BenchConfig, BenchResult, run_benchmark};
 use pendulum::config::Profile;
 use pendulum::controllers::{Controller, ZeroTorque, build_controller};
+use pendulum::plant::Scheme;
 use pendulum::plant::{PendulumParams, State};
-use pendulum::sim::Integrator;
 use std::f64::consts::PI;
 use std::process::{Command, Output};
 
@@ -53,7 +53,7 @@ fn zero_torque_never_swings_up_and_uses_no_energy() {
         let mut x = State::new(th, rng.rand() * 6.0 * PI - 3.0 * PI);
         let mut t = 0.0;
         while t < 10.0 {
-            x = Integrator::Rk4.step(&p, &x, 0.0, 0.01);
+            x = Scheme::Rk4.step(&p, &x, 0.0, 0.01);
             t += 0.01;
             if in_goal(&x) {
                 expected += 1;

@@ -69,7 +69,10 @@ fn bad_input_is_named_and_exits_2() {
         (vec!["sim", "--controller", "nope"], "no controller preset 'nope'"),
         (vec!["sim", "--x0", "abc"], "is not THETA,OMEGA"),
         (vec!["sim", "--dt", "0"], "is out of range for the time step"),
-        (vec!["sim", "--integrator", "midpoint"], "unknown integrator 'midpoint'"),
+        (
+            vec!["sim", "--integrator", "midpoint"],
+            "invalid value 'midpoint' for '--integrator <INTEGRATOR>': is not an integration scheme",
+        ),
         (vec!["sim", "--profile", "/nonexistent.toml"], "/nonexistent.toml: cannot read"),
     ] {
         let o = pendulum(&args);

@@ -4,15 +4,16 @@
 
 use pendulum::config::Profile;
 use pendulum::controllers::build_controller;
+use pendulum::plant::Scheme;
 use pendulum::plant::{State, wrap_pi};
-use pendulum::sim::{Integrator, NoHooks, SimResult, SimSpec, simulate};
+use pendulum::sim::{NoHooks, SimResult, SimSpec, simulate};
 use pendulum::traj::read_csv;
 use std::f64::consts::PI;
 
 fn run(controller: &str, x0: State, tf: f64) -> SimResult {
     let profile = Profile::builtin_sim(&[]).unwrap();
     let (mut c, _) = build_controller(controller, &profile).unwrap();
-    let spec = SimSpec { t0_s: 0.0, tf_s: tf, dt_s: 0.01, integrator: Integrator::Rk4 };
+    let spec = SimSpec { t0_s: 0.0, tf_s: tf, dt_s: 0.01, integrator: Scheme::Rk4 };
     simulate(&profile.pendulum, x0, &spec, c.as_mut(), &mut NoHooks).unwrap()
 }
 
@@ -95,7 +96,7 @@ fn dfki_bench_profile_cannot_swing_up_in_simulation() {
     // b 0.35 with a 1.0 N·m limit: the viscous loss exceeds the available torque (docs/controllers.md)
     let profile = Profile::load(&crate::repo("profiles/dfki-bench.toml"), &[]).unwrap();
     let (mut c, _) = build_controller("energy-shaping-lqr", &profile).unwrap();
-    let spec = SimSpec { t0_s: 0.0, tf_s: 20.0, dt_s: 0.005, integrator: Integrator::Rk4 };
+    let spec = SimSpec { t0_s: 0.0, tf_s: 20.0, dt_s: 0.005, integrator: Scheme::Rk4 };
     let r = simulate(&profile.pendulum, State::DOWN, &spec, c.as_mut(), &mut NoHooks).unwrap();
     assert!(!r.states.iter().any(|x| near_top(x, 0.1, 0.1)));
     let max_angle = r.states.iter().map(|x| wrap_pi(x.theta_rad).abs()).fold(0.0, f64::max);

@@ -3,11 +3,12 @@
 use crate::repo;
 use pendulum::config::Profile;
 use pendulum::controllers::build_controller;
+use pendulum::plant::Scheme;
 use pendulum::plant::{PendulumParams, State};
-use pendulum::sim::{Integrator, NoHooks, SimSpec, simulate};
+use pendulum::sim::{NoHooks, SimSpec, simulate};
 use pendulum::traj::read_csv;
 
-fn check(file: &str, plant: PendulumParams, x0: State, controller: &str, integrator: Integrator) {
+fn check(file: &str, plant: PendulumParams, x0: State, controller: &str, integrator: Scheme) {
     let golden = read_csv(repo(&format!("data/golden/{file}"))).unwrap();
     let profile = Profile::builtin_sim(&[]).unwrap();
     let (mut c, _) = build_controller(controller, &profile).unwrap();
@@ -30,12 +31,12 @@ fn check(file: &str, plant: PendulumParams, x0: State, controller: &str, integra
 #[test]
 fn free_fall_matches_the_reference_simulator() {
     let plant = PendulumParams::new(0.57288, 0.5, 0.10, 0.05, 9.81, None, 2.5);
-    check("free_fall_rk4.csv", plant, State::new(1.0, 0.0), "none", Integrator::Rk4);
-    check("free_fall_euler.csv", plant, State::new(1.0, 0.0), "none", Integrator::Euler);
+    check("free_fall_rk4.csv", plant, State::new(1.0, 0.0), "none", Scheme::Rk4);
+    check("free_fall_euler.csv", plant, State::new(1.0, 0.0), "none", Scheme::Euler);
 }
 
 #[test]
 fn gravity_compensation_matches_the_reference_simulator() {
     let plant = PendulumParams::new(0.57288, 0.5, 0.10, 0.0, 9.81, None, 2.5);
-    check("gravity_compensation_rk4.csv", plant, State::new(1.0, 0.5), "gravity-compensation", Integrator::Rk4);
+    check("gravity_compensation_rk4.csv", plant, State::new(1.0, 0.5), "gravity-compensation", Scheme::Rk4);
 }

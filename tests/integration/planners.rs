@@ -8,8 +8,9 @@ use pendulum::controllers::build_controller;
 use pendulum::controllers::tvlqr::{Tvlqr, TvlqrWeights};
 use pendulum::planners::preset::PlanPreset;
 use pendulum::planners::{Plan, check_limits, replay_open_loop};
+use pendulum::plant::Scheme;
 use pendulum::plant::{State, wrap_pi};
-use pendulum::sim::{Integrator, NoHooks, SimSpec, simulate};
+use pendulum::sim::{NoHooks, SimSpec, simulate};
 use std::f64::consts::PI;
 use std::sync::Arc;
 
@@ -50,7 +51,7 @@ fn tvlqr_follows(profile: &Profile, plan: &Plan, name: &str) {
     let traj = Arc::new(plan.trajectory.clone());
     let w = TvlqrWeights { q_diag: [10.0, 1.0], r: 2.0, qf_diag: None };
     let mut c = Tvlqr::new(profile.pendulum, traj.clone(), w).unwrap();
-    let spec = SimSpec { t0_s: 0.0, tf_s: traj.end_time_s() + 5.0, dt_s: 0.01, integrator: Integrator::Rk4 };
+    let spec = SimSpec { t0_s: 0.0, tf_s: traj.end_time_s() + 5.0, dt_s: 0.01, integrator: Scheme::Rk4 };
     let r = simulate(&profile.pendulum, State::DOWN, &spec, &mut c, &mut NoHooks).unwrap();
     let n = r.len();
     for x in &r.states[n - 100..] {
@@ -111,7 +112,7 @@ fn dircol_swings_up_and_is_followed() {
 fn ilqr_mpc_swings_up_and_holds_with_the_benchmark_parameters() {
     let profile = Profile::builtin_sim(&[]).unwrap();
     let (mut c, _) = build_controller("ilqr-mpc", &profile).unwrap();
-    let spec = SimSpec { t0_s: 0.0, tf_s: 10.0, dt_s: 0.02, integrator: Integrator::Rk4 };
+    let spec = SimSpec { t0_s: 0.0, tf_s: 10.0, dt_s: 0.02, integrator: Scheme::Rk4 };
     let r = simulate(&profile.pendulum, State::DOWN, &spec, c.as_mut(), &mut NoHooks).unwrap();
     let near = |x: &State| errors(x.theta_rad, x.omega_rad_s).0 < 0.1 && x.omega_rad_s.abs() < 0.1;
     let first = r.states.iter().position(near).expect("reaches the top");

@@ -5,7 +5,7 @@ use crate::repo;
 use crate::tools::{Tool, require, rerun_python_path};
 use pendulum::config::Profile;
 use pendulum::record::{Recorder, RecorderConfig, RecordingMeta, RecordingReader};
-use pendulum::runtime::{SessionState, Telemetry};
+use pendulum::telemetry::{SessionState, Telemetry};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

@@ -2,15 +2,14 @@
 //! stop, e-stop latency, fast/paced determinism, and signals delivered to the real binary.
 
 use crate::repo;
+use pendulum::actuator::MotorCommand;
+use pendulum::actuator::{HwError, Motor, MotorState};
 use pendulum::config::Profile;
 use pendulum::controllers::{ControlError, Controller, Measurement, Output, ZeroTorque};
-use pendulum::hardware::MotorCommand;
+use pendulum::hardware::sim_motor::{MotorEvent, SimFaults, SimMotor};
 use pendulum::plant::State;
-use pendulum::runtime::{
-    Clock, Command, EStopLatch, EventKind, Fault, HwError, Motor, MotorState, ScriptedClock, SessionBuilder,
-    SessionConfig, SessionReport, SessionState, Telemetry,
-};
-use pendulum::sim::motor::{MotorEvent, SimFaults, SimMotor};
+use pendulum::runtime::{Clock, Command, EStopLatch, ScriptedClock, SessionBuilder, SessionConfig};
+use pendulum::telemetry::{EventKind, Fault, SessionReport, SessionState, Telemetry};
 use std::io::{BufRead, BufReader};
 use std::process::{Command as Proc, Stdio};
 
@@ -554,4 +553,33 @@ fn a_recording_that_fails_mid_run_stops_the_session_and_fails_it() {
     assert_eq!(s["fault"], "recording", "{s}");
     assert_eq!(s["motor_disabled"], true);
     assert!(s["running_samples"].as_u64().unwrap() < 6000, "stopped early: {s}");
+}
+
+/// Kicks reach only a simulated motor, through its own handle: with the handle the pendulum
+/// moves; without one (a real motor has none) `Perturb` is refused.
+#[test]
+fn perturb_needs_the_simulated_motors_handle() {
+    let p = profile(&[]);
+    let kick = |with_handle: bool| {
+        let motor = SimMotor::from_profile(&p).unwrap();
+        let handle = motor.perturber();
+        let mut b = SessionBuilder::new(SessionConfig::from_profile(&p))
+            .fast()
+            .at(0, Command::Arm)
+            .at(2, Command::Perturb(1.0, 0.1))
+            .at(60, Command::Quit);
+        if with_handle {
+            b = b.perturber(Some(handle));
+        }
+        b.spawn(Box::new(motor), Box::new(ZeroTorque)).unwrap().join().unwrap()
+    };
+    let kicked = kick(true);
+    assert!(accepted_in(&kicked, "perturb") && kicked.last.pos_rad.abs() > 0.01, "{:?}", kicked.last);
+    let refused = kick(false);
+    assert!(refused.events.iter().any(|e| matches!(e.kind, EventKind::Refused("perturb", _))), "{:?}", refused.events);
+    assert_eq!(refused.last.pos_rad, 0.0);
+}
+
+fn accepted_in(r: &SessionReport, name: &str) -> bool {
+    r.events.iter().any(|e| matches!(e.kind, EventKind::Accepted(n) if n == name))
 }

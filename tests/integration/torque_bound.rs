@@ -5,15 +5,16 @@
 //! limit used to be exceeded: unbounded gains, the damped stop at speed, a limit above the
 //! motor's peak, quantisation, and the thermal (RMS) rating.
 
+use pendulum::actuator::MotorSpec;
 use pendulum::config::Profile;
 use pendulum::controllers::build_controller;
-use pendulum::hardware::MotorSpec;
 use pendulum::hardware::driver::CanMotor;
+use pendulum::hardware::sim_motor::SimMotor;
 use pendulum::hardware::virtual_bus::virtual_bus;
 use pendulum::hardware::virtual_motor::{Clocking, VirtualMotor};
 use pendulum::plant::State;
-use pendulum::runtime::{Command, EventKind, Fault, SessionBuilder, SessionConfig, SessionReport};
-use pendulum::sim::motor::SimMotor;
+use pendulum::runtime::{Command, SessionBuilder, SessionConfig};
+use pendulum::telemetry::{EventKind, Fault, SessionReport};
 use proptest::prelude::*;
 use std::process::Command as Proc;
 use std::sync::Arc;
@@ -170,11 +171,11 @@ fn a_command_at_the_limit_is_decoded_at_or_below_it() {
         vm.serve(&mut dev, Clocking::Lockstep { dt_s: 0.005 }, &s2).unwrap();
         vm
     });
-    use pendulum::runtime::Motor;
+    use pendulum::actuator::Motor;
     let mut m = CanMotor::new(host, spec, 1, Duration::from_millis(500));
     m.enable().unwrap();
-    m.exchange(&pendulum::hardware::MotorCommand::torque(2.5)).unwrap();
-    m.exchange(&pendulum::hardware::MotorCommand::torque(-2.5)).unwrap();
+    m.exchange(&pendulum::actuator::MotorCommand::torque(2.5)).unwrap();
+    m.exchange(&pendulum::actuator::MotorCommand::torque(-2.5)).unwrap();
     m.disable().unwrap();
     stop.store(true, Ordering::Relaxed);
     let vm = emulator.join().unwrap();

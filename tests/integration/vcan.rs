@@ -3,11 +3,11 @@
 //! with `--ignored`; the inner tests talk to `pendulum virtual-motor` over `vcan0`.
 //! Without the VM tooling the outer test fails, unless opted out (`crate::tools`).
 
-use pendulum::hardware::MotorSpec;
+use pendulum::actuator::Motor;
+use pendulum::actuator::MotorCommand;
+use pendulum::actuator::MotorSpec;
 use pendulum::hardware::driver::CanMotor;
-use pendulum::hardware::protocol::MotorCommand;
 use pendulum::hardware::socketcan_bus::SocketCanBus;
-use pendulum::runtime::motor::Motor;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -115,7 +115,7 @@ fn inside_vm_faults_surface_over_socketcan() {
     for _ in 0..100 {
         match m.exchange(&MotorCommand::ZERO) {
             Ok(_) => {}
-            Err(pendulum::runtime::motor::HwError::NoReply) => missed += 1,
+            Err(pendulum::actuator::HwError::NoReply) => missed += 1,
             Err(e) => {
                 fault = Some(e);
                 break;
@@ -123,7 +123,7 @@ fn inside_vm_faults_surface_over_socketcan() {
         }
     }
     assert!(missed > 0, "dropped replies are reported");
-    assert_eq!(fault, Some(pendulum::runtime::motor::HwError::MotorFault(3)), "OVER_VOLTAGE arrives");
+    assert_eq!(fault, Some(pendulum::actuator::HwError::MotorFault(3)), "OVER_VOLTAGE arrives");
     let _ = m.disable();
     stop_emulator(vm);
 }

@@ -15,10 +15,8 @@
 
 use libfuzzer_sys::fuzz_target;
 use pendulum::hardware::multiturn::{PERIOD_COUNTS, counts_to_rad};
-use pendulum::hardware::{
-    MotorSpec, MultiTurn, ProtocolError, SpecialFrame, decode_command, decode_reply, decode_reply_from, encode_command,
-    encode_reply,
-};
+use pendulum::actuator::MotorSpec;
+use pendulum::hardware::{MultiTurn, ProtocolError, SpecialFrame, decode_command, decode_reply, decode_reply_from, encode_command, encode_reply};
 
 /// Relative slack for "within one LSB" comparisons (rounding of the scaling itself).
 const SLACK: f64 = 1.0 + 1e-9;

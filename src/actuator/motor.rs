@@ -1,12 +1,42 @@
-//! The motor abstraction the control loop drives: one MIT-mode exchange per tick.
+//! The motor contract the control loop drives: one MIT-mode exchange per tick.
 //!
-//! A backend (the simulated pendulum in [`crate::sim::motor`], the AK80-6 over CAN later)
-//! takes one [`MotorCommand`] per loop period and answers with the measured [`MotorState`].
-//! The loop owns the period; a backend never sleeps for pacing. `disable` must be idempotent
-//! and safe from any state, because every exit path of the loop calls it.
+//! A backend (the simulated pendulum `hardware::sim_motor`, the AK80-6 over CAN
+//! `hardware::driver`) takes one [`MotorCommand`] per loop period and answers with the
+//! measured [`MotorState`]. The loop owns the period; a backend never sleeps for pacing.
+//! `disable` must be idempotent and safe from any state, because every exit path of the loop
+//! calls it. Simulation-only abilities (kicks) are handles of the simulated motor, not
+//! methods here.
 
-use crate::hardware::MotorCommand;
+use super::MotorCommand;
 use thiserror::Error;
+
+/// Bus-level failures.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum BusError {
+    /// The controller went bus-off (too many errors); it restarts if `restart-ms` is set.
+    #[error("CAN bus-off")]
+    BusOff,
+    /// Frames are not acknowledged: no powered node on the bus (motor off, wiring).
+    #[error("CAN frames not acknowledged (is the motor powered and the bus terminated?)")]
+    NoAck,
+    /// The transmit queue is full (ENOBUFS), typically because nothing acknowledges.
+    #[error("CAN transmit queue full (ENOBUFS): nothing acknowledges the frames")]
+    TxQueueFull,
+    /// Another error frame from the controller.
+    #[error("CAN error frame: {0}")]
+    ErrorFrame(String),
+    /// The peer of a virtual bus is gone.
+    #[error("the bus is closed")]
+    Closed,
+    /// An OS error on the socket.
+    #[error("CAN socket error on '{iface}': {message}")]
+    Io {
+        /// Interface name.
+        iface: String,
+        /// OS message.
+        message: String,
+    },
+}
 
 /// What the motor reported in reply to one command (host frame, after the axis sign).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -36,7 +66,13 @@ pub enum HwError {
     MotorFault(u8),
     /// The bus or transport failed.
     #[error("bus error: {0}")]
-    Bus(String),
+    Bus(#[from] BusError),
+    /// The motor answered, but not as the operation needs (e.g. a zero that did not take).
+    #[error("{0}")]
+    Refused(String),
+    /// The profile names a motor variant that is not shipped.
+    #[error("unknown motor '{0}'")]
+    UnknownMotor(String),
     /// The motor is not enabled (not in motor mode).
     #[error("the motor is not enabled")]
     NotEnabled,
@@ -50,12 +86,6 @@ pub trait Motor: Send {
     fn exchange(&mut self, cmd: &MotorCommand) -> Result<MotorState, HwError>;
     /// Leave motor mode. Idempotent and safe to call from any state.
     fn disable(&mut self) -> Result<(), HwError>;
-    /// Apply an external torque of `torque_nm` for `duration_s` (simulation only).
-    ///
-    /// Returns false when the backend cannot perturb (real hardware).
-    fn perturb(&mut self, _torque_nm: f64, _duration_s: f64) -> bool {
-        false
-    }
 }
 
 impl<M: Motor + ?Sized> Motor for Box<M> {
@@ -67,8 +97,5 @@ impl<M: Motor + ?Sized> Motor for Box<M> {
     }
     fn disable(&mut self) -> Result<(), HwError> {
         (**self).disable()
-    }
-    fn perturb(&mut self, torque_nm: f64, duration_s: f64) -> bool {
-        (**self).perturb(torque_nm, duration_s)
     }
 }

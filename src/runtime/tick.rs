@@ -13,15 +13,17 @@
 //! and how many periods old it is, so the firmware's PD cannot push past the limit.
 
 use super::clock::TickTiming;
+use super::commands::Command;
 use super::config::SessionConfig;
 use super::estop::EStopLatch;
-use super::motor::{HwError, Motor, MotorState};
-use super::safety::{StopSequence, StopStep, ThermalEstimate, ThermalStatus, check_reply, command_from_output};
-use super::state::{Command, EventKind, Fault, SessionEvent, SessionState};
-use super::telemetry::Telemetry;
+use super::safety::{StopSequence, StopStep, ThermalEstimate, ThermalStatus, check_reply};
+use crate::actuator::MotorCommand;
+use crate::actuator::command_from_output;
+use crate::actuator::{HwError, Motor, MotorState};
 use crate::controllers::{ControlError, Controller, Measurement};
-use crate::hardware::MotorCommand;
 use crate::plant::{State, total_energy_j};
+use crate::telemetry::Telemetry;
+use crate::telemetry::{EventKind, Fault, SessionEvent, SessionState};
 use std::collections::VecDeque;
 use std::sync::mpsc::{Receiver, TryRecvError};
 
@@ -61,6 +63,8 @@ pub struct Runner {
     pub(super) events: Vec<SessionEvent>,
     pub(super) events_not_kept: u64,
     pub(super) quit: bool,
+    /// The simulated motor's kick handle, when the motor is simulated.
+    pub(super) perturber: Option<crate::hardware::sim_motor::Perturber>,
     /// Live event subscriber (the console's log); full queue → the event is only kept locally.
     pub(super) event_tx: Option<std::sync::mpsc::SyncSender<SessionEvent>>,
 }
@@ -99,6 +103,7 @@ impl Runner {
             events: Vec::with_capacity(EVENT_CAPACITY),
             events_not_kept: 0,
             quit: false,
+            perturber: None,
             event_tx: None,
         }
     }
@@ -264,7 +269,8 @@ impl Runner {
             time_s: self.time_of(self.tick - self.run_start_tick),
         };
         let result = match self.controller.control(&m) {
-            Ok(out) => command_from_output(&out, &self.cfg.gains),
+            Ok(out) => command_from_output(out.pos_rad, out.vel_rad_s, out.torque_nm, &self.cfg.gains)
+                .map_err(|_| Fault::ControllerNonFinite),
             Err(ControlError::NonFinite { .. }) => Err(Fault::ControllerNonFinite),
             Err(_) => Err(Fault::ControllerError),
         };

@@ -1,54 +1,12 @@
-//! Telemetry samples, their subscribers and the live loop statistics.
+//! Loop timing statistics: fixed-bin histograms and their accumulator.
 //!
-//! Every tick the loop builds one [`Telemetry`] (plain `Copy` data, no allocation), stores it
+//! Every tick the loop builds one [`crate::telemetry::Telemetry`] (plain `Copy` data, no allocation), stores it
 //! as the latest value (a `Mutex` taken with `try_lock`, so a slow reader never blocks the
 //! loop) and offers it to the recorder through a bounded channel with `try_send`: a full
 //! queue drops the sample and counts it in `dropped_samples`. Loop timing goes into fixed
 //! 1 µs-bin histograms (allocated once), from which p50/p99/max are read.
 
-use super::state::SessionState;
-use serde::Serialize;
-
-/// One tick's sample.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct Telemetry {
-    /// Tick number (0-based).
-    pub tick: u64,
-    /// Session time (tick × period), s.
-    pub time_s: f64,
-    /// Measured position, rad.
-    pub pos_rad: f64,
-    /// Measured velocity, rad/s.
-    pub vel_rad_s: f64,
-    /// Measured torque, N·m.
-    pub torque_nm: f64,
-    /// Desired position of the next command, rad.
-    pub des_pos_rad: f64,
-    /// Desired velocity of the next command, rad/s.
-    pub des_vel_rad_s: f64,
-    /// Feed-forward torque of the next command after the clamp, N·m.
-    pub des_torque_nm: f64,
-    /// kp of the next command.
-    pub kp: f64,
-    /// kd of the next command.
-    pub kd: f64,
-    /// Total energy of the measured state, J.
-    pub energy_j: f64,
-    /// The acting controller (`active()` of the current controller).
-    pub controller: &'static str,
-    /// Session state after this tick.
-    pub state: SessionState,
-    /// Whether the motor is enabled after this tick.
-    pub motor_enabled: bool,
-    /// Consecutive missed replies.
-    pub missed_replies: u32,
-    /// How late this tick started, s.
-    pub period_error_s: f64,
-    /// Time spent in the tick body, s.
-    pub compute_s: f64,
-    /// Motor round trip of this tick's exchange, s.
-    pub round_trip_s: f64,
-}
+use crate::telemetry::LoopStats;
 
 /// Bins of 1 µs from 0 to 20 ms; larger values land in the last bin (max is exact).
 const BINS: usize = 20_000;
@@ -101,33 +59,6 @@ impl Histogram {
     pub fn count(&self) -> u64 {
         self.count
     }
-}
-
-/// Loop statistics: a snapshot published by the loop.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct LoopStats {
-    /// Ticks run.
-    pub ticks: u64,
-    /// Measured tick rate (ticks / wall time), Hz.
-    pub rate_hz: f64,
-    /// Median start lateness, s.
-    pub jitter_p50_s: f64,
-    /// 99th percentile start lateness, s.
-    pub jitter_p99_s: f64,
-    /// Largest start lateness, s.
-    pub jitter_max_s: f64,
-    /// Median tick body time, s.
-    pub compute_p50_s: f64,
-    /// 99th percentile tick body time, s.
-    pub compute_p99_s: f64,
-    /// Largest tick body time, s.
-    pub compute_max_s: f64,
-    /// Ticks that overran their deadline.
-    pub overruns: u64,
-    /// Samples the recorder queue could not take.
-    pub dropped_samples: u64,
-    /// Whether the control thread runs with real-time (SCHED_FIFO) scheduling.
-    pub realtime: bool,
 }
 
 /// Accumulates [`LoopStats`] in the loop.

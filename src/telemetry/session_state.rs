@@ -1,4 +1,4 @@
-//! Session states, fault causes, operator commands and the session event log.
+//! Session states and fault causes.
 //!
 //! ```text
 //! Disarmed --Arm--> Armed --Start--> Running --Stop--> Stopped --Start--> Running
@@ -8,7 +8,6 @@
 //! ```
 //! Fault and EStop are latched: every command but `Reset` (and `Quit`) is refused there.
 
-use crate::controllers::Controller;
 use serde::Serialize;
 use std::fmt;
 
@@ -115,86 +114,4 @@ impl SessionState {
     pub fn is_running(self) -> bool {
         self == SessionState::Running
     }
-}
-
-/// An operator command to the control thread.
-pub enum Command {
-    /// Disarmed → Armed: enable the motor (zero torque).
-    Arm,
-    /// Armed/Stopped → Running: reset the controller at the measured state and let it act.
-    Start,
-    /// Running → Stopped: zero torque, motor stays enabled.
-    Stop,
-    /// Armed/Running/Stopped → Disarmed: zero torque, then disable.
-    Disarm,
-    /// Trip the e-stop (same as [`super::SessionHandle::estop`], but through the queue).
-    EStop,
-    /// Fault/EStop → Disarmed, only with the motor disabled and the pendulum at rest.
-    Reset,
-    /// Replace the controller between two ticks; `String` is the name recorded in the log.
-    SwitchController(Box<dyn Controller>, String),
-    /// Simulated motor only: an external torque, N·m, for a duration, s.
-    Perturb(f64, f64),
-    /// End the session: zero torque, disable, exit the thread.
-    Quit,
-}
-
-impl Command {
-    /// Short name for the event log.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Command::Arm => "arm",
-            Command::Start => "start",
-            Command::Stop => "stop",
-            Command::Disarm => "disarm",
-            Command::EStop => "estop",
-            Command::Reset => "reset",
-            Command::SwitchController(..) => "switch_controller",
-            Command::Perturb(..) => "perturb",
-            Command::Quit => "quit",
-        }
-    }
-}
-
-impl fmt::Debug for Command {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Command::SwitchController(_, name) => write!(f, "SwitchController({name})"),
-            Command::Perturb(t, d) => write!(f, "Perturb({t} N·m, {d} s)"),
-            other => f.write_str(other.name()),
-        }
-    }
-}
-
-/// What happened in a session, for the log.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum EventKind {
-    /// A command was applied.
-    Accepted(&'static str),
-    /// A command was refused in the current state.
-    Refused(&'static str, &'static str),
-    /// The controller was switched to this name.
-    Switched(String),
-    /// A trip with its cause.
-    Trip(Fault),
-    /// The motor was enabled.
-    MotorEnabled,
-    /// The motor was disabled.
-    MotorDisabled,
-    /// A motor call failed (message).
-    MotorCallFailed(String),
-    /// The RMS (thermal) torque estimate passed the warning share of its limit, N·m.
-    ThermalWarning(f64),
-}
-
-/// One entry in the session event log.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SessionEvent {
-    /// Tick number.
-    pub tick: u64,
-    /// Session time, s.
-    pub time_s: f64,
-    /// What happened.
-    pub kind: EventKind,
 }

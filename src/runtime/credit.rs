@@ -9,7 +9,7 @@
 //! command that the loop applies at tick `k + 1` — deterministically. Dropping [`Credits`]
 //! releases the loop to run free. Paced (real-time) runs never use this clock.
 
-use crate::runtime::{Clock, TickTiming};
+use super::clock::{Clock, TickTiming};
 use std::sync::mpsc::{Receiver, Sender, channel};
 
 /// The loop's side: waits for a credit before each tick.

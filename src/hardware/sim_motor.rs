@@ -11,10 +11,11 @@
 //! exchange on.
 
 use super::firmware::Firmware;
+use crate::actuator::{HwError, Motor, MotorState};
+use crate::actuator::{MotorCommand, MotorSpec};
 use crate::config::Profile;
-use crate::hardware::{MotorCommand, MotorSpec, quantize_reply};
+use crate::hardware::quantize_reply;
 use crate::plant::State;
-use crate::runtime::{HwError, Motor, MotorState};
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, PoisonError};
 
@@ -113,17 +114,43 @@ pub struct SimMotor {
     exchanges: u64,
     delayed: VecDeque<MotorState>,
     delay_ticks: usize,
-    perturb_nm: f64,
-    perturb_ticks_left: u64,
+    kicks: Perturber,
+    kick: Kick,
     faults: SimFaults,
     log: MotorLog,
+}
+
+/// An external torque for a number of periods.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Kick {
+    torque_nm: f64,
+    ticks_left: u64,
+}
+
+/// A handle that kicks the simulated pendulum: an external torque for a duration, applied by
+/// the motor's own thread from its next period on. Only the simulated motor has one — the
+/// motor contract has no such method, so nothing can "perturb" real hardware.
+#[derive(Debug, Clone, Default)]
+pub struct Perturber {
+    pending: Arc<Mutex<Option<(f64, f64)>>>,
+}
+
+impl Perturber {
+    /// Push with `torque_nm` for `duration_s`.
+    pub fn kick(&self, torque_nm: f64, duration_s: f64) {
+        *self.pending.lock().unwrap_or_else(PoisonError::into_inner) = Some((torque_nm, duration_s));
+    }
+    /// The kick requested since the last call, if any (never blocks: a contended lock waits
+    /// for the next period).
+    fn take(&self) -> Option<(f64, f64)> {
+        self.pending.try_lock().ok().and_then(|mut p| p.take())
+    }
 }
 
 impl SimMotor {
     /// The profile's simulated motor (`[sim]`, `[pendulum]`, `[loop]`), starting at its `x0`.
     pub fn from_profile(profile: &Profile) -> Result<Self, HwError> {
-        let spec =
-            profile.motor_spec().ok_or_else(|| HwError::Bus(format!("unknown motor '{}'", profile.motor.model)))?;
+        let spec = profile.motor_spec().ok_or_else(|| HwError::UnknownMotor(profile.motor.model.clone()))?;
         let s = &profile.sim;
         Ok(Self {
             firmware: Firmware::new(profile.pendulum, spec.peak_torque_nm, s.integrator),
@@ -137,8 +164,8 @@ impl SimMotor {
             exchanges: 0,
             delayed: VecDeque::with_capacity(s.reply_delay_ticks as usize + 1),
             delay_ticks: s.reply_delay_ticks as usize,
-            perturb_nm: 0.0,
-            perturb_ticks_left: 0,
+            kicks: Perturber::default(),
+            kick: Kick::default(),
             faults: SimFaults::default(),
             log: MotorLog::default(),
         })
@@ -147,6 +174,10 @@ impl SimMotor {
     pub fn with_state(mut self, x0: State) -> Self {
         self.x = x0;
         self
+    }
+    /// The handle that kicks this pendulum (clone it before handing the motor to a session).
+    pub fn perturber(&self) -> Perturber {
+        self.kicks.clone()
     }
     /// Inject faults.
     pub fn with_faults(mut self, faults: SimFaults) -> Self {
@@ -189,8 +220,11 @@ impl SimMotor {
     }
 
     fn advance(&mut self) {
-        let ext = if self.perturb_ticks_left > 0 { self.perturb_nm } else { 0.0 };
-        self.perturb_ticks_left = self.perturb_ticks_left.saturating_sub(1);
+        if let Some((torque_nm, duration_s)) = self.kicks.take() {
+            self.kick = Kick { torque_nm, ticks_left: (duration_s / self.period_s).round() as u64 };
+        }
+        let ext = if self.kick.ticks_left > 0 { self.kick.torque_nm } else { 0.0 };
+        self.kick.ticks_left = self.kick.ticks_left.saturating_sub(1);
         let a = self.firmware.advance(&self.x, self.active(), 0.0, ext, self.period_s, self.substeps);
         self.x = a.x;
         let mut log = self.log.lock();
@@ -234,12 +268,6 @@ impl Motor for SimMotor {
         self.log.push(MotorEvent::Disable);
         Ok(())
     }
-
-    fn perturb(&mut self, torque_nm: f64, duration_s: f64) -> bool {
-        self.perturb_nm = torque_nm;
-        self.perturb_ticks_left = (duration_s / self.period_s).round() as u64;
-        true
-    }
 }
 
 #[cfg(test)]
@@ -279,7 +307,7 @@ mod tests {
         assert_eq!(r.pos_rad, 1.0, "the reply is the state before the period");
         let mut expect = State::new(1.0, 0.0);
         for _ in 0..5 {
-            expect = crate::sim::Integrator::Rk4.step(&p.pendulum, &expect, 0.3, p.loop_.period_s() / 5.0);
+            expect = crate::plant::Scheme::Rk4.step(&p.pendulum, &expect, 0.3, p.loop_.period_s() / 5.0);
         }
         assert_eq!(m.state(), expect, "five 1 ms RK4 substeps of the 5 ms period");
     }

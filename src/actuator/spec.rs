@@ -10,7 +10,18 @@ use std::sync::OnceLock;
 
 use serde::Deserialize;
 
-use super::protocol::{CAN_BITRATE_BPS, COMMAND_LEN, worst_case_frame_bits};
+/// Length of every host → motor frame, bytes (special frames included).
+pub const COMMAND_LEN: usize = 8;
+
+/// Bit rate of the bench bus, bit/s (classical CAN, 1 Mbit/s).
+pub const CAN_BITRATE_BPS: f64 = 1_000_000.0;
+
+/// Worst-case length of a classical CAN frame with an 11-bit ID and `data_len` data bytes,
+/// including bit stuffing and the 3-bit intermission: `47 + 8n + floor((33 + 8n) / 4)`
+/// (`docs/reference.md#bus-limits`).
+pub const fn worst_case_frame_bits(data_len: usize) -> usize {
+    47 + 8 * data_len + (33 + 8 * data_len) / 4
+}
 
 /// The shipped motor files, `(file name, contents)`, in display order.
 const SHIPPED: [(&str, &str); 5] = [

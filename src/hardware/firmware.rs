@@ -11,8 +11,8 @@
 //! (`crate::actuator::bound`) must be checked against. The plant is driven with its own clip
 //! removed: the only clamp is the firmware's `±t_max` (`docs/reference.md#can-protocol`).
 
-use super::Integrator;
 use crate::actuator::MotorCommand;
+use crate::plant::Scheme;
 use crate::plant::{PendulumParams, State, rhs};
 use std::cell::Cell;
 
@@ -33,12 +33,12 @@ pub struct Advanced {
 pub struct Firmware {
     plant: PendulumParams,
     t_max_nm: f64,
-    integrator: Integrator,
+    integrator: Scheme,
 }
 
 impl Firmware {
     /// `plant` driven by a motor whose firmware clamps at `±t_max_nm`.
-    pub fn new(plant: PendulumParams, t_max_nm: f64, integrator: Integrator) -> Self {
+    pub fn new(plant: PendulumParams, t_max_nm: f64, integrator: Scheme) -> Self {
         Self { plant: PendulumParams { torque_limit_nm: f64::INFINITY, ..plant }, t_max_nm, integrator }
     }
 
@@ -90,7 +90,7 @@ mod tests {
 
     #[test]
     fn the_plant_clip_is_not_a_hidden_second_clamp() {
-        let fw = Firmware::new(plant(), 12.0, Integrator::Rk4);
+        let fw = Firmware::new(plant(), 12.0, Scheme::Rk4);
         let cmd = MotorCommand::torque(5.0);
         let a = fw.advance(&State::DOWN, Some(&cmd), 0.0, 0.0, 0.005, 1);
         assert_eq!(a.peak_abs_torque_nm, 5.0, "5 N·m applied although the plant's limit is 2.5");
@@ -101,7 +101,7 @@ mod tests {
     #[test]
     fn the_law_acts_on_the_moving_state() {
         // kd-only at 20 rad/s: −kd·v is re-evaluated as the pendulum brakes.
-        let fw = Firmware::new(plant(), 12.0, Integrator::Rk4);
+        let fw = Firmware::new(plant(), 12.0, Scheme::Rk4);
         let cmd = MotorCommand { kd: 0.5, ..MotorCommand::ZERO };
         let a = fw.advance(&State::new(0.0, 20.0), Some(&cmd), 0.0, 0.0, 0.005, 1);
         assert!((a.peak_abs_torque_nm - 10.0).abs() < 1e-9, "{}", a.peak_abs_torque_nm);
