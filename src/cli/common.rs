@@ -80,11 +80,6 @@ pub fn parse_seconds(s: &str) -> Result<f64, String> {
     }
 }
 
-/// Write a JSON value to a file.
-pub fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<(), CliError> {
-    super::paths::write_json_atomic(path, value)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

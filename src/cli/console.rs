@@ -9,13 +9,14 @@
 //! terminal is restored, and a summary is printed (and written with `--summary FILE`).
 
 use super::CliError;
-use super::common::{ProfileArgs, write_json};
+use super::common::ProfileArgs;
 use super::console_plan::{self, PlanMsg};
+use super::paths::write_json_atomic;
 use crate::app::keys::{KeyMap, is_estop};
 use crate::app::{Action, AppEvent, AppState, Mode, PresetEntry, ProfileSummary, update};
-use crate::config::preset::Preset;
 use crate::config::{MotorBackend, Profile};
 use crate::controllers::build::{build_controller, list_presets};
+use crate::controllers::preset::Preset;
 use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionHandle};
 use crate::telemetry::{SessionEvent, SessionReport};
 use crate::traj::Trajectory;
@@ -428,7 +429,7 @@ fn finish(
     let mut summary = summary_json(&report, &exit);
     summary["recording_failed"] = json!(recording_failed);
     if let Some(path) = &a.summary {
-        write_json(path, &summary)?;
+        write_json_atomic(path, &summary)?;
     }
     // The terminal may be gone (SIGHUP): never panic on a dead stdout.
     let _ = writeln!(

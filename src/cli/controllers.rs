@@ -3,8 +3,8 @@
 
 use super::CliError;
 use super::common::ProfileArgs;
-use crate::config::preset::Preset;
 use crate::controllers::build::{build_from_preset, list_presets};
+use crate::controllers::preset::Preset;
 use clap::Args;
 use std::process::ExitCode;
 

@@ -10,8 +10,8 @@
 
 use super::CliError;
 use super::common::{ProfileArgs, RecordArgs};
-use crate::config::preset::{Preset, PresetSpec};
 use crate::controllers::build::resolve_preset;
+use crate::controllers::preset::{Preset, PresetSpec};
 use std::fmt::Display;
 use std::fs;
 use std::path::{Component, Path, PathBuf};

@@ -11,7 +11,8 @@
 //! leaves readable files. A fast run uses a credit clock, so the recorder never drops.
 
 use super::CliError;
-use super::common::{ProfileArgs, RecordArgs, parse_seconds, parse_state, write_json};
+use super::common::{ProfileArgs, RecordArgs, parse_seconds, parse_state};
+use super::paths::write_json_atomic;
 use crate::config::{MotorBackend, Profile};
 use crate::controllers::build_controller;
 use crate::plant::State;
@@ -131,7 +132,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     }
     let summary = summary_json(a, &profile, x0, &report, &recorded);
     if let Some(path) = &a.json {
-        write_json(path, &summary)?;
+        write_json_atomic(path, &summary)?;
     }
     if !recorded.errors.is_empty() {
         errln!(

@@ -6,7 +6,7 @@
 
 use super::CliError;
 use super::paths::{Files, write_atomic, write_json_atomic};
-use crate::config::scenario::{Mode, ProfileRef, Scenario, Step};
+use crate::script::scenario::{Mode, ProfileRef, Scenario, Step};
 use crate::script::{ScriptError, ScriptOptions, ScriptOutcome, junit::junit_xml, run_scenario};
 use clap::Args;
 use serde_json::json;

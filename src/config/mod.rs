@@ -6,14 +6,9 @@
 
 pub mod check;
 pub mod error;
-pub mod mpc;
 pub mod overrides;
-pub mod preset;
 pub mod profile;
 pub mod raw;
-pub mod scenario;
-mod scenario_check;
-pub mod scenario_raw;
 pub mod source;
 
 pub use error::ConfigError;

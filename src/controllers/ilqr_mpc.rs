@@ -194,38 +194,3 @@ impl Controller for IlqrMpc {
         Ok(Output::torque(finite_torque("ilqr_mpc", u)?.clamp(-tl, tl)))
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::plant::Scheme;
-    use crate::plant::wrap_pi;
-    use crate::sim::{NoHooks, SimSpec, simulate};
-    use std::f64::consts::PI;
-
-    #[test]
-    fn swings_up_and_holds_with_the_benchmark_parameters() {
-        let p = PendulumParams::reference_benchmark();
-        for (name, s) in [
-            ("reference", IlqrMpcSettings::reference_benchmark()),
-            (
-                "consistent",
-                IlqrMpcSettings {
-                    derivatives: Derivatives::Consistent,
-                    line_search: true,
-                    ..IlqrMpcSettings::reference_benchmark()
-                },
-            ),
-        ] {
-            let mut c = IlqrMpc::new(&p, s).unwrap();
-            c.set_goal(&State::UPRIGHT);
-            let spec = SimSpec { t0_s: 0.0, tf_s: 10.0, dt_s: 0.02, integrator: Scheme::Rk4 };
-            let r = simulate(&p, State::DOWN, &spec, &mut c, &mut NoHooks).unwrap();
-            let near = |x: &State| wrap_pi(x.theta_rad - PI).abs() < 0.1 && x.omega_rad_s.abs() < 0.1;
-            let first = r.states.iter().position(near).expect("reaches the top");
-            assert!(r.time_s[first] < 5.0, "{name}: up at {} s", r.time_s[first]);
-            assert!(r.states[first..].iter().all(near), "{name}: holds");
-            assert!(r.max_abs_torque_nm() <= 2.5);
-        }
-    }
-}

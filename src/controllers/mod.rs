@@ -12,7 +12,7 @@
 //! | `open_loop_lqr` | [`open_loop_lqr`] | open loop until LQR can act |
 //! | `combined` | [`combined`] | A until a condition, then B |
 //!
-//! Presets (`controllers/*.toml`) are read by [`crate::config::preset`] and turned into controllers by
+//! Presets (`controllers/*.toml`) are read by [`preset`] and turned into controllers by
 //! [`build`].
 
 pub mod build;
@@ -26,10 +26,12 @@ pub mod lqr;
 pub mod open_loop;
 pub mod open_loop_lqr;
 pub mod pid;
+pub mod preset;
+mod preset_mpc;
 pub mod riccati;
 pub mod traits;
 pub mod tvlqr;
 
-pub use crate::config::preset::{Kind, Preset, PresetSpec};
 pub use build::{BuildError, build_controller, resolve_preset};
+pub use preset::{Kind, Preset, PresetSpec};
 pub use traits::{ControlError, Controller, Measurement, Output, ZeroTorque, check_measurement, finite_torque};

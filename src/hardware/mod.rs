@@ -30,7 +30,7 @@ pub mod virtual_motor;
 
 pub use multiturn::MultiTurn;
 pub use protocol::{
-    ENTER_MOTOR_MODE, EXIT_MOTOR_MODE, ProtocolError, SET_ZERO, SpecialFrame, ZERO_COMMAND, decode_command,
-    encode_command, encode_command_bounded, encode_raw, float_to_uint, uint_to_float,
+    ENTER_MOTOR_MODE, EXIT_MOTOR_MODE, SET_ZERO, SpecialFrame, ZERO_COMMAND, decode_command, encode_command,
+    encode_command_bounded, encode_raw, float_to_uint, uint_to_float,
 };
-pub use reply::{MotorFault, MotorReply, decode_reply, decode_reply_from, encode_reply, quantize_reply};
+pub use reply::{MotorFault, MotorReply, ProtocolError, decode_reply, decode_reply_from, encode_reply, quantize_reply};

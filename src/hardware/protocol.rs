@@ -9,7 +9,6 @@
 //!
 //! Everything here is pure: no I/O, no allocation. Replies are in [`super::reply`].
 
-use super::reply::MotorFault;
 use crate::actuator::MotorSpec;
 pub use crate::actuator::spec::{CAN_BITRATE_BPS, COMMAND_LEN, worst_case_frame_bits};
 
@@ -29,33 +28,6 @@ pub const ZERO_COMMAND: [u8; 8] = [0x7F, 0xFF, 0x7F, 0xF0, 0x00, 0x00, 0x07, 0xF
 /// Largest torque code that keeps a command distinct from the special frames when every other
 /// field is saturated (codes `0xFFC..=0xFFE` would read as enter/exit/zero).
 const MAX_SAFE_TORQUE_CODE: u32 = 0xFFB;
-
-/// Errors of the protocol layer (malformed or misrouted replies, reported faults).
-#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-pub enum ProtocolError {
-    /// The reply payload is neither 6 nor 8 bytes long.
-    #[error("reply length '{len}' bytes is not one of the accepted 6 or 8")]
-    BadLength {
-        /// The received payload length (DLC).
-        len: usize,
-    },
-    /// The reply's `data[0]` names a different motor than the one addressed.
-    #[error("reply from motor '{got}', expected motor '{expected}'")]
-    WrongMotorId {
-        /// The motor ID that was addressed.
-        expected: u8,
-        /// The motor ID found in `data[0]`.
-        got: u8,
-    },
-    /// An 8-byte reply carries a non-zero error code.
-    #[error("motor '{motor_id}' reports fault {fault}")]
-    MotorFault {
-        /// The motor that reported it.
-        motor_id: u8,
-        /// The decoded error code.
-        fault: MotorFault,
-    },
-}
 
 /// One of the three special frames (`docs/reference.md#special-frames`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -11,8 +11,35 @@
 
 use std::fmt;
 
-use super::protocol::{ProtocolError, float_to_uint, uint_to_float};
+use super::protocol::{float_to_uint, uint_to_float};
 use crate::actuator::MotorSpec;
+
+/// Why a reply frame was not accepted (malformed, misrouted, or carrying a fault).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ProtocolError {
+    /// The reply payload is neither 6 nor 8 bytes long.
+    #[error("reply length '{len}' bytes is not one of the accepted 6 or 8")]
+    BadLength {
+        /// The received payload length (DLC).
+        len: usize,
+    },
+    /// The reply's `data[0]` names a different motor than the one addressed.
+    #[error("reply from motor '{got}', expected motor '{expected}'")]
+    WrongMotorId {
+        /// The motor ID that was addressed.
+        expected: u8,
+        /// The motor ID found in `data[0]`.
+        got: u8,
+    },
+    /// An 8-byte reply carries a non-zero error code.
+    #[error("motor '{motor_id}' reports fault {fault}")]
+    MotorFault {
+        /// The motor that reported it.
+        motor_id: u8,
+        /// The decoded error code.
+        fault: MotorFault,
+    },
+}
 
 /// Offset of the temperature byte: °C = `byte6 - 40`.
 const TEMPERATURE_OFFSET_C: f64 = 40.0;

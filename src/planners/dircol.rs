@@ -17,7 +17,8 @@
 
 use super::fddp::{FddpPlanner, FddpSettings};
 use super::model::PlanModel;
-use super::sqp::{Element, Nlp, SqpSettings, solve};
+use super::nlp::{Element, Nlp};
+use super::sqp::{SqpSettings, solve};
 use super::{IterRecord, Plan, PlanError, PlanProblem, Planner, SolveInfo, check_range};
 use crate::plant::Scheme;
 use crate::traj::Trajectory;

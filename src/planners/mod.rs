@@ -18,6 +18,7 @@ pub mod fddp;
 pub mod ilqr;
 pub mod kkt;
 pub mod model;
+pub mod nlp;
 pub mod preset;
 pub mod qpstep;
 pub mod sqp;

@@ -14,7 +14,7 @@
 
 use super::PlanError;
 use super::kkt::{BoundedQp, Orderings, QpFail};
-use super::sqp::{Element, Nlp, norm_inf};
+use super::nlp::{Element, Nlp, norm_inf};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::DMatrix;

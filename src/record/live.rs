@@ -2,13 +2,13 @@
 //!
 //! Rerun's gRPC sink blocks its forwarding thread while the viewer is unreachable, and every
 //! sink of a stream shares that thread: a dead viewer would stall the `.rrd` as well. So the
-//! live stream is its own Rerun stream on its own thread (a [`Recorder`] with only that sink),
-//! fed through a bounded queue with `try_send`: when the viewer cannot keep up, samples are
+//! live stream is its own Rerun stream on its own thread (an [`RrdSink`] to the viewer, batched
+//! like the files, with the state changes as text), fed through a bounded queue with `try_send`: when the viewer cannot keep up, samples are
 //! dropped *for the viewer only* and counted; the files never wait for it. At the end it gets
 //! a couple of seconds to flush and is then left behind.
 
-use super::recorder::Recorder;
-use super::{RecordError, RecordingMeta};
+use super::rrd::RrdSink;
+use super::{BATCH_S, RecordError, RecordingMeta};
 use crate::telemetry::Telemetry;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
 use std::thread::JoinHandle;
@@ -28,7 +28,7 @@ pub struct Live {
 impl Live {
     /// Connect to `addr` (`HOST:PORT` or `rerun+http://HOST:PORT/proxy`) on a new thread.
     pub fn start(addr: &str, meta: &RecordingMeta) -> Result<Self, RecordError> {
-        let rec = Recorder::live_only(addr, meta)?;
+        let rec = RrdSink::open(None, Some(addr), false, meta)?;
         let (tx, rx) = sync_channel(LIVE_QUEUE);
         let thread = std::thread::Builder::new()
             .name("pendulum-live".into())
@@ -57,13 +57,31 @@ impl Live {
     }
 }
 
-fn drain(rx: Receiver<Telemetry>, mut rec: Recorder) {
+/// Stream every sample to the viewer, a batch every [`BATCH_S`]; errors (a viewer that is
+/// gone) only end the stream, never the session or its files.
+fn drain(rx: Receiver<Telemetry>, mut rrd: RrdSink) {
+    let mut last_batch = Instant::now();
+    let mut prev_state = None;
     loop {
-        match rx.recv_timeout(Duration::from_millis(10)) {
-            Ok(t) => rec.push(&t),
-            Err(RecvTimeoutError::Timeout) => rec.poll(),
+        let ok = match rx.recv_timeout(Duration::from_millis(10)) {
+            Ok(t) => {
+                let changed = prev_state.replace(t.state) != Some(t.state);
+                let text = if changed { rrd.text(t.tick, t.time_s, "INFO", t.state.as_str()) } else { Ok(()) };
+                text.and_then(|()| rrd.push(&t, 0)).is_ok()
+            }
+            Err(RecvTimeoutError::Timeout) => true,
             Err(RecvTimeoutError::Disconnected) => break,
+        };
+        if !ok {
+            return;
+        }
+        if last_batch.elapsed().as_secs_f64() >= BATCH_S {
+            last_batch = Instant::now();
+            if rrd.send_batch().is_err() {
+                return;
+            }
         }
     }
-    rec.finish(None);
+    let _ = rrd.send_batch();
+    let _ = rrd.close();
 }

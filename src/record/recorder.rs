@@ -94,12 +94,6 @@ impl Recorder {
         Ok(Self::with_sinks(rrd, csv, live, summary))
     }
 
-    /// A recorder that only streams to a viewer (the live thread's).
-    pub(super) fn live_only(addr: &str, meta: &RecordingMeta) -> Result<Self, RecordError> {
-        let rrd = RrdSink::open(None, Some(addr), false, meta)?;
-        Ok(Self::with_sinks(Some(rrd), None, None, RecorderSummary::default()))
-    }
-
     fn with_sinks(rrd: Option<RrdSink>, csv: Option<CsvSink>, live: Option<Live>, summary: RecorderSummary) -> Self {
         Self {
             rrd,

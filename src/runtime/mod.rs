@@ -25,8 +25,9 @@
 //! # Ok(()) }
 //! ```
 
+mod apply;
 pub mod clock;
-mod commands;
+mod command;
 pub mod config;
 pub mod credit;
 pub mod estop;
@@ -37,7 +38,7 @@ pub mod tick;
 pub mod timing;
 
 pub use clock::{Clock, FastClock, RealClock, ScriptedClock, TickTiming};
-pub use commands::Command;
+pub use command::Command;
 pub use config::SessionConfig;
 pub use credit::{Credits, credit_clock};
 pub use estop::EStopLatch;

@@ -7,7 +7,7 @@
 //! and disabled before the thread returns its [`SessionReport`].
 
 use super::clock::{Clock, FastClock, RealClock};
-use super::commands::Command;
+use super::command::Command;
 use super::config::SessionConfig;
 use super::estop::EStopLatch;
 use super::tick::{Flow, Runner};

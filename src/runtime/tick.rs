@@ -13,7 +13,7 @@
 //! and how many periods old it is, so the firmware's PD cannot push past the limit.
 
 use super::clock::TickTiming;
-use super::commands::Command;
+use super::command::Command;
 use super::config::SessionConfig;
 use super::estop::EStopLatch;
 use super::safety::{StopSequence, StopStep, ThermalEstimate, ThermalStatus, check_reply};

@@ -1,7 +1,7 @@
 //! Assertions of a scenario, evaluated online (one sample at a time, nothing stored).
 
-use crate::config::scenario::{Asserts, StateCondition};
 use crate::plant::wrap_pi;
+use crate::script::scenario::{Asserts, StateCondition};
 use crate::telemetry::{EventKind, SessionReport, Telemetry};
 use serde::Serialize;
 

@@ -11,16 +11,20 @@
 
 pub mod checks;
 pub mod junit;
+pub mod scenario;
+mod scenario_check;
+mod scenario_load;
+pub mod scenario_raw;
 mod steps;
 
 pub use checks::{Check, Tracker};
 
-use crate::config::scenario::{Mode, ProfileRef, Scenario, Step};
 use crate::config::{MotorBackend, Profile};
 use crate::controllers::{Controller, build_controller};
 use crate::record::{Recorder, RecorderConfig, RecorderSummary, RecordingMeta};
 use crate::runtime::{Credits, credit_clock};
 use crate::runtime::{SessionBuilder, SessionConfig, SessionHandle};
+use crate::script::scenario::{Mode, ProfileRef, Scenario, Step};
 use crate::telemetry::{SessionReport, Telemetry};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -7,9 +7,9 @@
 //! `until` passes when its condition held for `hold_s` before `timeout_s`.
 
 use super::checks::{Check, describe, holds};
-use crate::config::scenario::Step;
 use crate::controllers::Controller;
 use crate::runtime::Command;
+use crate::script::scenario::Step;
 use crate::telemetry::{EventKind, SessionReport, Telemetry};
 use std::collections::VecDeque;
 

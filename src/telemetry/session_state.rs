@@ -43,6 +43,48 @@ pub enum Fault {
 }
 
 impl Fault {
+    /// Every cause once (variants with a payload with payload 0), in declaration order: the
+    /// names scenarios accept come from here, so a new cause is accepted without editing a
+    /// table elsewhere. `Fault::position` does not compile until a new variant is listed.
+    pub const ALL: [Fault; 12] = [
+        Fault::EStop,
+        Fault::VelocityLimit,
+        Fault::PositionLimit,
+        Fault::ControllerNonFinite,
+        Fault::ControllerError,
+        Fault::MissedReplies,
+        Fault::Overrun,
+        Fault::MotorError(0),
+        Fault::Signal(0),
+        Fault::Panic,
+        Fault::Thermal,
+        Fault::Recording,
+    ];
+
+    /// The index of this cause in [`Fault::ALL`] (used by the test that checks the list).
+    #[cfg_attr(not(test), allow(dead_code))]
+    const fn position(self) -> usize {
+        match self {
+            Fault::EStop => 0,
+            Fault::VelocityLimit => 1,
+            Fault::PositionLimit => 2,
+            Fault::ControllerNonFinite => 3,
+            Fault::ControllerError => 4,
+            Fault::MissedReplies => 5,
+            Fault::Overrun => 6,
+            Fault::MotorError(_) => 7,
+            Fault::Signal(_) => 8,
+            Fault::Panic => 9,
+            Fault::Thermal => 10,
+            Fault::Recording => 11,
+        }
+    }
+
+    /// The cause called `name` (as [`Fault::as_str`] spells it).
+    pub fn from_cause(name: &str) -> Option<Fault> {
+        Self::ALL.iter().copied().find(|f| f.as_str() == name)
+    }
+
     /// The snake_case cause used in JSON summaries, e.g. `velocity_limit`.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -113,5 +155,20 @@ impl SessionState {
     /// Whether the motor may be commanded non-zero torque in this state.
     pub fn is_running(self) -> bool {
         self == SessionState::Running
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_cause_is_listed_once_and_round_trips() {
+        for (i, f) in Fault::ALL.iter().enumerate() {
+            assert_eq!(f.position(), i, "{f:?} is listed at its position");
+            assert_eq!(Fault::from_cause(f.as_str()), Some(*f));
+        }
+        assert_eq!(Fault::from_cause("thermal"), Some(Fault::Thermal));
+        assert_eq!(Fault::from_cause("nope"), None);
     }
 }

@@ -102,3 +102,37 @@ fn dfki_bench_profile_cannot_swing_up_in_simulation() {
     let max_angle = r.states.iter().map(|x| wrap_pi(x.theta_rad).abs()).fold(0.0, f64::max);
     assert!(max_angle < 1.0, "stalls well below the top: {max_angle} rad");
 }
+
+/// iLQR-MPC swings up and holds with the benchmark parameters, in the reference's and in the
+/// consistent-derivatives mode.
+#[test]
+fn ilqr_mpc_swings_up_and_holds_with_the_benchmark_parameters() {
+    use pendulum::controllers::Controller;
+    use pendulum::controllers::ilqr_mpc::{IlqrMpc, IlqrMpcSettings};
+    use pendulum::planners::ilqr::Derivatives;
+    use pendulum::plant::{PendulumParams, Scheme, State, wrap_pi};
+    use pendulum::sim::{NoHooks, SimSpec, simulate};
+    use std::f64::consts::PI;
+    let p = PendulumParams::reference_benchmark();
+    for (name, s) in [
+        ("reference", IlqrMpcSettings::reference_benchmark()),
+        (
+            "consistent",
+            IlqrMpcSettings {
+                derivatives: Derivatives::Consistent,
+                line_search: true,
+                ..IlqrMpcSettings::reference_benchmark()
+            },
+        ),
+    ] {
+        let mut c = IlqrMpc::new(&p, s).unwrap();
+        c.set_goal(&State::UPRIGHT);
+        let spec = SimSpec { t0_s: 0.0, tf_s: 10.0, dt_s: 0.02, integrator: Scheme::Rk4 };
+        let r = simulate(&p, State::DOWN, &spec, &mut c, &mut NoHooks).unwrap();
+        let near = |x: &State| wrap_pi(x.theta_rad - PI).abs() < 0.1 && x.omega_rad_s.abs() < 0.1;
+        let first = r.states.iter().position(near).expect("reaches the top");
+        assert!(r.time_s[first] < 5.0, "{name}: up at {} s", r.time_s[first]);
+        assert!(r.states[first..].iter().all(near), "{name}: holds");
+        assert!(r.max_abs_torque_nm() <= 2.5);
+    }
+}

@@ -2,8 +2,8 @@
 
 use crate::repo;
 use pendulum::config::Profile;
-use pendulum::config::preset::Preset;
 use pendulum::controllers::build::build_from_preset;
+use pendulum::controllers::preset::Preset;
 use std::path::PathBuf;
 
 fn fixtures(dir: &str) -> Vec<(PathBuf, String)> {

@@ -1,9 +1,9 @@
 //! Shipped profiles and presets load; overrides are validated like the file.
 
 use crate::repo;
-use pendulum::config::preset::Preset;
 use pendulum::config::{MotorBackend, Override, Profile};
 use pendulum::controllers::build::{build_from_preset, list_presets};
+use pendulum::controllers::preset::Preset;
 
 fn ov(s: &str) -> Override {
     s.parse().unwrap()

@@ -2,7 +2,7 @@
 //! mode is deterministic, failures and malformed files give the right exit codes and messages.
 
 use crate::repo;
-use pendulum::config::scenario::{Mode, Scenario, Step};
+use pendulum::script::scenario::{Mode, Scenario, Step};
 use pendulum::script::{ScriptOptions, run_scenario};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -1,13 +1,13 @@
 //! Validation of scenario files: raw span-carrying values → [`super::scenario`] types, with
 //! `file:line:column`, the field and the accepted range in every message.
 
-use super::check::{Locator, invalid, number};
-use super::error::ConfigError;
-use super::raw::Field;
-use super::scenario::{Asserts, SESSION_STATES, StateCondition, Step, TRIPS};
+use super::scenario::{Asserts, SESSION_STATES, StateCondition, Step};
 use super::scenario_raw::{RawAsserts, RawCondition, RawStep, RawStepTable};
-use super::source::SourceText;
+use crate::config::check::{Locator, invalid, number};
+use crate::config::raw::Field;
+use crate::config::{ConfigError, SourceText};
 use crate::plant::State;
+use crate::telemetry::Fault;
 use std::path::Path;
 
 /// Locates spans in the scenario's source.
@@ -93,7 +93,7 @@ pub(super) fn table_step(
         });
     }
     match &t.switch {
-        Some(s) => Ok(Step::Switch(super::scenario::relative(dir, s.get_ref()))),
+        Some(s) => Ok(Step::Switch(relative(dir, s.get_ref()))),
         None => unreachable_step(loc, field, f),
     }
 }
@@ -185,13 +185,9 @@ pub(super) fn condition(loc: &Loc<'_>, name: &str, f: &Field<RawCondition>) -> R
 pub(super) fn asserts(loc: &Loc<'_>, a: Option<&RawAsserts>) -> Result<Asserts, ConfigError> {
     let Some(a) = a else { return Ok(Asserts::default()) };
     let trip = match &a.trip {
-        Some(t) if !TRIPS.contains(&t.get_ref().as_str()) => {
-            return Err(invalid(
-                loc,
-                "assert.trip",
-                t,
-                format!("is not a trip cause (accepted: {})", TRIPS.join(", ")),
-            ));
+        Some(t) if Fault::from_cause(t.get_ref()).is_none() => {
+            let names = Fault::ALL.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(", ");
+            return Err(invalid(loc, "assert.trip", t, format!("is not a trip cause (accepted: {names})")));
         }
         t => t.as_ref().map(|t| t.get_ref().clone()),
     };
@@ -224,4 +220,14 @@ pub(super) fn asserts(loc: &Loc<'_>, a: Option<&RawAsserts>) -> Result<Asserts, 
         trip,
         final_state: a.final_state.as_ref().map(|f| condition(loc, "assert.final_state", f)).transpose()?,
     })
+}
+
+/// `name` resolved against `dir` when it is a relative path (a bare name stays a name).
+pub(super) fn relative(dir: &Path, name: &str) -> String {
+    let p = Path::new(name);
+    if (name.contains('/') || name.ends_with(".toml")) && p.is_relative() {
+        dir.join(p).display().to_string()
+    } else {
+        name.to_string()
+    }
 }

@@ -2,15 +2,14 @@
 //! followers, a trajectory file (relative to the preset file, or absolute). Keys that the kind
 //! does not use are rejected, so a typo never silently changes behaviour.
 
-use super::check::{Locator, invalid, number, required};
-use super::error::ConfigError;
-use super::raw::Field;
-use super::source::SourceText;
-use crate::controllers::combined::Condition;
-use crate::controllers::follower::Playback;
-use crate::controllers::lqr::LqrWeights;
-use crate::controllers::pid::PidGains;
-use crate::controllers::tvlqr::TvlqrWeights;
+use super::combined::Condition;
+use super::follower::Playback;
+use super::lqr::LqrWeights;
+use super::pid::PidGains;
+use super::tvlqr::TvlqrWeights;
+use crate::config::check::{Locator, invalid, number, required};
+use crate::config::raw::Field;
+use crate::config::{ConfigError, SourceText};
 use crate::plant::State;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -48,7 +47,7 @@ struct RawPreset {
     switch: Option<RawCondition>,
     switch_back: Option<RawCondition>,
     compute_both: Option<Field<bool>>,
-    ilqr: Option<super::mpc::RawMpc>,
+    ilqr: Option<super::preset_mpc::RawMpc>,
 }
 
 /// The controller kinds (the names scripts rely on).
@@ -166,7 +165,7 @@ pub enum PresetSpec {
     /// iLQR model-predictive control.
     IlqrMpc {
         /// Settings.
-        settings: crate::controllers::ilqr_mpc::IlqrMpcSettings,
+        settings: super::ilqr_mpc::IlqrMpcSettings,
     },
 }
 
@@ -228,7 +227,7 @@ impl Preset {
             name: path.file_stem().map_or_else(|| "preset".into(), |s| s.to_string_lossy().into_owned()),
             path: path.to_path_buf(),
             kind,
-            description: super::check::text(&loc, "description", &raw.description)?.unwrap_or_default(),
+            description: crate::config::check::text(&loc, "description", &raw.description)?.unwrap_or_default(),
             torque_limit_nm,
             spec,
         })
@@ -300,7 +299,10 @@ fn build_spec(loc: &Loc<'_>, raw: &RawPreset, kind: Kind, base: &Path) -> Result
         },
         Kind::Combined => combined_spec(loc, raw)?,
         Kind::IlqrMpc => PresetSpec::IlqrMpc {
-            settings: super::mpc::mpc_settings(loc, raw.ilqr.as_ref().unwrap_or(&super::mpc::RawMpc::default()))?,
+            settings: super::preset_mpc::mpc_settings(
+                loc,
+                raw.ilqr.as_ref().unwrap_or(&super::preset_mpc::RawMpc::default()),
+            )?,
         },
     })
 }

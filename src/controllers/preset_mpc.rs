@@ -1,10 +1,10 @@
 //! The `[ilqr]` table of an `ilqr_mpc` controller preset (keys in `docs/planners.md`; every
 //! key optional, defaults = the reference benchmark's MPC, `docs/reference.md#benchmark-setup`).
 
-use super::check::{Locator, integer, invalid, number};
-use super::error::ConfigError;
-use super::raw::Field;
-use crate::controllers::ilqr_mpc::IlqrMpcSettings;
+use super::ilqr_mpc::IlqrMpcSettings;
+use crate::config::ConfigError;
+use crate::config::check::{Locator, integer, invalid, number};
+use crate::config::raw::Field;
 use crate::planners::cost::CostWeights;
 use crate::planners::ilqr::Derivatives;
 use serde::Deserialize;

@@ -7,61 +7,11 @@
 //! |θ̇| is below `rest_velocity_rad_s`; also clears the e-stop latch). Anything else in a
 //! latched state is refused and logged.
 
+use super::command::Command;
 use super::tick::Runner;
 use crate::actuator::MotorCommand;
-use crate::controllers::Controller;
 use crate::plant::State;
 use crate::telemetry::{EventKind, Fault, SessionState};
-use std::fmt;
-
-/// An operator command to the control thread.
-pub enum Command {
-    /// Disarmed → Armed: enable the motor (zero torque).
-    Arm,
-    /// Armed/Stopped → Running: reset the controller at the measured state and let it act.
-    Start,
-    /// Running → Stopped: zero torque, motor stays enabled.
-    Stop,
-    /// Armed/Running/Stopped → Disarmed: zero torque, then disable.
-    Disarm,
-    /// Trip the e-stop (same as [`super::SessionHandle::estop`], but through the queue).
-    EStop,
-    /// Fault/EStop → Disarmed, only with the motor disabled and the pendulum at rest.
-    Reset,
-    /// Replace the controller between two ticks; `String` is the name recorded in the log.
-    SwitchController(Box<dyn Controller>, String),
-    /// Simulated motor only: an external torque, N·m, for a duration, s.
-    Perturb(f64, f64),
-    /// End the session: zero torque, disable, exit the thread.
-    Quit,
-}
-
-impl Command {
-    /// Short name for the event log.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Command::Arm => "arm",
-            Command::Start => "start",
-            Command::Stop => "stop",
-            Command::Disarm => "disarm",
-            Command::EStop => "estop",
-            Command::Reset => "reset",
-            Command::SwitchController(..) => "switch_controller",
-            Command::Perturb(..) => "perturb",
-            Command::Quit => "quit",
-        }
-    }
-}
-
-impl fmt::Debug for Command {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Command::SwitchController(_, name) => write!(f, "SwitchController({name})"),
-            Command::Perturb(t, d) => write!(f, "Perturb({t} N·m, {d} s)"),
-            other => f.write_str(other.name()),
-        }
-    }
-}
 
 impl Runner {
     /// Apply one command in the current state.

@@ -1,6 +1,6 @@
 //! Raw, span-carrying serde shapes of a scenario file (see [`super::scenario`]).
 
-use super::raw::Field;
+use crate::config::raw::Field;
 use serde::de::value::MapAccessDeserializer;
 use serde::de::{MapAccess, Visitor};
 use serde::{Deserialize, Deserializer};
