@@ -9,6 +9,7 @@ mod console;
 mod fixtures;
 mod golden;
 mod inputs;
+mod layering;
 mod planners;
 mod profiles;
 mod record;
