@@ -1,11 +1,17 @@
 //! pendulum — operator console and toolkit for the torque-limited simple pendulum bench.
 //!
-//! The crate is a library plus the `pendulum` binary. Every layer lives in its own module:
-//! the pure plant model ([`plant`]), integrators and the offline simulator ([`sim`]),
-//! trajectory files ([`traj`]), typed profiles and presets ([`config`]), controllers
-//! ([`controllers`]), the CAN protocol and motor specs ([`hardware`]), the benchmark,
-//! leaderboards and plots ([`analysis`]) and the command-line front end ([`cli`]).
-//! See `docs/ARCHITECTURE.md` for the data flow.
+//! The crate is a library plus the `pendulum` binary, in layers; a module imports only from
+//! the layers below it (checked by `tests/integration/layering.rs`; `docs/ARCHITECTURE.md`
+//! has the table and the data flows):
+//!
+//! | layer | modules |
+//! |---|---|
+//! | leaves | [`plant`] (model, integrators), [`traj`] (trajectory files), [`actuator`] (the motor contract, motor variants, the clamp and the torque bound), [`telemetry`] (what the loop publishes), [`config`] (the configuration toolkit and the profile) |
+//! | core | [`planners`], [`controllers`] (with their presets), [`sim`] (the offline simulator) |
+//! | I/O | [`hardware`] (codec, transports, driver, firmware law, emulator, simulated motor), [`record`] (Rerun and CSV sinks, replay) |
+//! | runtime | [`runtime`] (the control thread, clocks, state machine, safety, e-stop) |
+//! | session | [`session`] (opening the profile's motor for a session) |
+//! | top | [`script`], [`analysis`], [`app`], [`ui`], [`cli`] |
 
 pub mod actuator;
 pub mod analysis;

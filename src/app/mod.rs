@@ -4,10 +4,10 @@
 //! ([`Action`]: commands for the session). The view ([`crate::ui::render`]) is a pure function
 //! of [`AppState`]. The e-stop does not wait for this: the input task trips the latch first.
 
+pub mod app_state;
 pub mod history;
 pub mod keys;
-pub mod state;
 pub mod update;
 
-pub use state::{AppState, Confirm, Mode, PresetEntry, ProfileSummary};
+pub use app_state::{AppState, Confirm, Mode, PresetEntry, ProfileSummary};
 pub use update::{Action, AppEvent, update};

@@ -1,8 +1,8 @@
 //! The pure update: (state, event) → state', actions. Keys are interpreted here except the
 //! e-stop, which the input task has already sent straight to the latch.
 
+use super::app_state::{AppState, Confirm, Mode};
 use super::keys::{Binding, is_estop};
-use super::state::{AppState, Confirm, Mode};
 use crate::plant::wrap_pi;
 use crate::telemetry::{EventKind, LoopStats, SessionEvent, SessionState, Telemetry};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
@@ -77,7 +77,7 @@ pub fn update(s: &mut AppState, ev: AppEvent) -> Vec<Action> {
             match result {
                 Ok(entry) => {
                     if !s.presets.iter().any(|p| p.name == entry) {
-                        s.presets.push(super::state::PresetEntry {
+                        s.presets.push(super::app_state::PresetEntry {
                             name: entry.clone(),
                             kind: "tvlqr".into(),
                             description: format!("TVLQR along the trajectory planned by '{planner}'"),

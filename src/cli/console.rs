@@ -315,7 +315,7 @@ impl Jobs {
         let (profile, planned, n) = (profile.clone(), self.planned.get(&name).cloned(), name.clone());
         let spawned = std::thread::Builder::new().name("pendulum-build".into()).spawn(move || {
             let built = match planned {
-                Some(traj) => console_plan::follower(&profile, traj),
+                Some(traj) => console_plan::tvlqr_along(&profile, traj),
                 None => build_controller(&n, &profile).map(|(c, _)| c).map_err(|e| e.to_string()),
             };
             let _ = tx.send(built);

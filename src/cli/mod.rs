@@ -8,7 +8,6 @@ pub mod common;
 pub mod console;
 pub mod console_plan;
 pub mod controllers;
-pub mod demo;
 pub mod leaderboard;
 pub mod motor;
 pub mod paths;
@@ -49,8 +48,6 @@ pub enum Command {
     Leaderboard(leaderboard::LeaderboardArgs),
     /// PNG plots: a run's time series, a controller's policy, benchmark bar charts.
     Plot(plot::PlotArgs),
-    /// A headless demo: energy shaping + LQR swinging up the simulated pendulum.
-    Demo(demo::DemoArgs),
     /// Run a whole headless session: arm, run, stop, disable.
     Run(run::RunArgs),
     /// Run a scenario headless and check its assertions (exit 0 iff all hold).
@@ -78,7 +75,6 @@ pub fn main() -> ExitCode {
         Some(Command::Sim(a)) => sim::run(&a),
         Some(Command::Controllers(a)) => controllers::run(&a),
         Some(Command::Plan(a)) => plan::run(&a),
-        Some(Command::Demo(a)) => demo::run(&a),
         Some(Command::Bench(a)) => bench::run(&a),
         Some(Command::Leaderboard(a)) => leaderboard::run(&a),
         Some(Command::Plot(a)) => plot::run(&a),

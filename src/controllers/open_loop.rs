@@ -7,7 +7,7 @@
 //! Default indexing is by time ([`Playback::Time`]); `playback = "rows"` counts calls like the
 //! reference.
 
-use super::follower::{Follower, Playback};
+use super::playback::{Follower, Playback};
 use super::traits::{ControlError, Controller, Measurement, Output, check_measurement};
 use crate::plant::State;
 use crate::traj::Trajectory;

@@ -10,7 +10,7 @@
 //! list, so each call gets slower), the integral is a running sum: O(1) per call. No clipping
 //! here; the runtime clamps to the torque limit.
 
-use super::follower::{Follower, Playback};
+use super::playback::{Follower, Playback};
 use super::traits::{ControlError, Controller, Measurement, Output, check_measurement, finite_torque};
 use crate::plant::{State, wrap_pi};
 use crate::traj::Trajectory;

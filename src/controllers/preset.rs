@@ -3,9 +3,9 @@
 //! does not use are rejected, so a typo never silently changes behaviour.
 
 use super::combined::Condition;
-use super::follower::Playback;
 use super::lqr::LqrWeights;
 use super::pid::PidGains;
+use super::playback::Playback;
 use super::tvlqr::TvlqrWeights;
 use crate::config::check::{Locator, invalid, number, required};
 use crate::config::raw::Field;

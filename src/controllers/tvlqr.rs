@@ -21,8 +21,8 @@
 
 #![allow(non_snake_case)]
 
-use super::follower::{Follower, Playback};
 use super::lqr::{Lqr, LqrWeights};
+use super::playback::{Follower, Playback};
 use super::riccati::{RiccatiError, riccati_rk4_step};
 use super::traits::{ControlError, Controller, Measurement, Output, check_measurement, finite_torque};
 use crate::plant::{PendulumParams, State, linearize, wrap_pi};
