@@ -4,6 +4,7 @@
 use super::app_state::{AppState, Confirm, Mode};
 use super::keys::{Binding, is_estop};
 use crate::plant::wrap_pi;
+use crate::runtime::config::DEFAULT_REST_VELOCITY_RAD_S;
 use crate::telemetry::{EventKind, LoopStats, SessionEvent, SessionState, Telemetry};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
@@ -49,8 +50,6 @@ pub enum Action {
     Plan(String),
 }
 
-/// |θ̇| below which the pendulum counts as at rest for a reset, rad/s.
-pub const REST_VEL_RAD_S: f64 = 0.05;
 /// Kick torque and duration (simulation).
 pub const KICK: (f64, f64) = (0.8, 0.15);
 
@@ -169,8 +168,10 @@ fn on_binding(s: &mut AppState, b: Binding) -> Vec<Action> {
         Binding::Reset => {
             if state.fault().is_none() {
                 s.log_line("reset: nothing latched".into());
-            } else if s.latest.vel_rad_s.abs() >= REST_VEL_RAD_S || s.latest.motor_enabled {
-                s.log_line(format!("reset refused: wait until the pendulum is at rest (|θ̇| < {REST_VEL_RAD_S} rad/s)"));
+            } else if s.latest.vel_rad_s.abs() >= DEFAULT_REST_VELOCITY_RAD_S || s.latest.motor_enabled {
+                s.log_line(format!(
+                    "reset refused: wait until the pendulum is at rest (|θ̇| < {DEFAULT_REST_VELOCITY_RAD_S} rad/s)"
+                ));
             } else {
                 return vec![Action::Reset];
             }

@@ -65,11 +65,7 @@ pub fn parse_state(s: &str) -> Result<State, String> {
     let (a, b) = s.split_once(',').ok_or_else(bad)?;
     let a: f64 = a.trim().parse().map_err(|_| bad())?;
     let b: f64 = b.trim().parse().map_err(|_| bad())?;
-    if a.is_finite() && b.is_finite() && a.abs() <= 100.0 && b.abs() <= 100.0 {
-        Ok(State::new(a, b))
-    } else {
-        Err(format!("{} (accepted: |θ| ≤ 100 rad, |θ̇| ≤ 100 rad/s)", bad()))
-    }
+    crate::config::check::state_from(a, b).map_err(|why| format!("'{s}' {why}"))
 }
 
 /// Parse a positive, finite number of seconds.

@@ -7,7 +7,6 @@
 use crate::config::Profile;
 use crate::controllers::Controller;
 use crate::controllers::tvlqr::{Tvlqr, TvlqrWeights};
-use crate::planners::check_limits;
 use crate::planners::preset::{PlanPreset, resolve_plan_preset};
 use crate::traj::Trajectory;
 use std::sync::Arc;
@@ -36,19 +35,14 @@ pub fn start(rt: &tokio::runtime::Handle, preset: &str, profile: &Profile) -> Re
 fn plan(preset: &str, profile: &Profile, tx: &Sender<PlanMsg>) -> Result<Arc<Trajectory>, String> {
     let path = resolve_plan_preset(preset)?;
     let preset = PlanPreset::load(&path, &[]).map_err(|e| e.to_string())?;
-    let mut planner = preset.planner(&profile.pendulum).map_err(|e| e.to_string())?;
     let mut progress = |r: &crate::planners::IterRecord| {
         let _ = tx.send(PlanMsg::Progress(r.iteration, r.cost));
     };
-    let plan = planner.plan(&mut progress).map_err(|e| e.to_string())?;
-    let limits = check_limits(&plan.trajectory, profile.pendulum.torque_limit_nm, profile.safety.max_velocity_rad_s);
-    if !limits.within_limits {
-        return Err(format!(
-            "plan outside the limits (max |τ| {:.3} of {:.3} N·m, max |θ̇| {:.2} of {:.2} rad/s): refused",
-            limits.max_abs_torque_nm, limits.torque_limit_nm, limits.max_abs_vel_rad_s, limits.velocity_limit_rad_s
-        ));
+    let checked = crate::session::plan_within_limits(&preset, profile, &mut progress).map_err(|e| e.to_string())?;
+    match checked.refusal() {
+        Some(why) => Err(why),
+        None => Ok(Arc::new(checked.plan.trajectory)),
     }
-    Ok(Arc::new(plan.trajectory))
 }
 
 /// A TVLQR controller following a planned trajectory (Q diag(10, 1), R 2, Q_f from the LQR).

@@ -12,14 +12,13 @@ use super::common::ProfileArgs;
 use super::paths::{Files, write_atomic_with, write_json_atomic};
 use crate::config::Override;
 use crate::planners::preset::{PlanPreset, resolve_plan_preset};
-use crate::planners::{IterRecord, Plan, check_limits, replay_open_loop};
+use crate::planners::{IterRecord, Plan, replay_open_loop};
 use crate::plant::wrap_pi;
 use crate::traj::write_csv;
 use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
 
 /// Arguments of `pendulum plan`.
 #[derive(Debug, Clone, Args)]
@@ -56,7 +55,6 @@ pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {
         .output(if a.out.is_some() { "-o/--out" } else { "the default output" }, Some(&out))
         .output("--json", a.json.as_deref())
         .check()?;
-    let mut planner = preset.planner(&profile.pendulum).map_err(CliError::input)?;
     let quiet = a.quiet;
     let mut progress = |r: &IterRecord| {
         if !quiet {
@@ -72,19 +70,17 @@ pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {
             );
         }
     };
-    let started = Instant::now();
-    let plan = planner.plan(&mut progress).map_err(CliError::failed)?;
-    let solve_time_s = started.elapsed().as_secs_f64();
-    let limits = check_limits(&plan.trajectory, profile.pendulum.torque_limit_nm, profile.safety.max_velocity_rad_s);
-    let summary = summary(&preset, &profile, &plan, solve_time_s, &limits, &out);
+    let checked = crate::session::plan_within_limits(&preset, &profile, &mut progress).map_err(|e| match e {
+        crate::session::PlanFailure::Preset(why) => CliError::Input(why),
+        crate::session::PlanFailure::Solve(why) => CliError::Failed(why),
+    })?;
+    let (plan, limits, solve_time_s) = (&checked.plan, &checked.limits, checked.solve_time_s);
+    let summary = summary(&preset, &profile, plan, solve_time_s, limits, &out);
     if let Some(path) = &a.json {
         write_json_atomic(path, &summary)?;
     }
-    if !limits.within_limits {
-        return Err(CliError::Failed(format!(
-            "the plan is outside the profile's limits (max |τ| {:.4} N·m of {}, max |θ̇| {:.3} rad/s of {}): not written",
-            limits.max_abs_torque_nm, limits.torque_limit_nm, limits.max_abs_vel_rad_s, limits.velocity_limit_rad_s
-        )));
+    if let Some(why) = checked.refusal() {
+        return Err(CliError::Failed(format!("{why}; not written")));
     }
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| CliError::Failed(format!("{}: cannot create: {e}", dir.display())))?;

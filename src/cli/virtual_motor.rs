@@ -4,8 +4,9 @@
 
 use super::CliError;
 use super::common::{ProfileArgs, parse_seconds};
+use crate::hardware::faults::FaultPlan;
 use crate::hardware::socketcan_bus::SocketCanBus;
-use crate::hardware::virtual_motor::{Clocking, FaultPlan, VirtualMotor};
+use crate::hardware::virtual_motor::{Clocking, VirtualMotor};
 use clap::Args;
 use std::process::ExitCode;
 use std::sync::Arc;

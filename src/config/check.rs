@@ -36,6 +36,27 @@ pub fn text(loc: &dyn Locator, field: &str, f: &Option<Field<String>>) -> Result
     }
 }
 
+/// The largest |θ| (rad) and |θ̇| (rad/s) a state written in a file or on the command line
+/// may have.
+pub const STATE_BOUND: f64 = 100.0;
+
+/// `[θ, θ̇]` as a state, or why not (finite, within [`STATE_BOUND`]): the one check of a
+/// state for profiles' `x0`, presets' conditions, scenarios and `--x0`.
+pub fn state_from(theta_rad: f64, omega_rad_s: f64) -> Result<crate::plant::State, String> {
+    let ok = |v: f64| v.is_finite() && v.abs() <= STATE_BOUND;
+    if ok(theta_rad) && ok(omega_rad_s) {
+        Ok(crate::plant::State::new(theta_rad, omega_rad_s))
+    } else {
+        Err(format!("is not a state (accepted: [θ, θ̇] with |θ| ≤ {STATE_BOUND} rad, |θ̇| ≤ {STATE_BOUND} rad/s)"))
+    }
+}
+
+/// A `[θ, θ̇]` field as a state.
+pub fn state(loc: &dyn Locator, field: &str, f: &Field<[f64; 2]>) -> Result<crate::plant::State, ConfigError> {
+    let [a, b] = *f.get_ref();
+    state_from(a, b).map_err(|why| invalid(loc, field, f, why))
+}
+
 /// A required field.
 pub fn required<'a, T>(
     loc: &dyn Locator,

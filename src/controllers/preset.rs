@@ -348,7 +348,8 @@ fn condition(loc: &Loc<'_>, section: &str, c: &RawCondition) -> Result<Condition
         f.as_ref()
             .map_or(Ok(default), |f| number(loc, &format!("{section}.{name}"), f, (0.0, true), (100.0, false), ""))
     };
-    let state = c.state.as_ref().map_or(State::UPRIGHT, |s| State::new(s.get_ref()[0], s.get_ref()[1]));
+    let state =
+        c.state.as_ref().map_or(Ok(State::UPRIGHT), |s| crate::config::check::state(loc, "condition.state", s))?;
     let (pos_tol_rad, vel_tol_rad_s) =
         (tol("pos_tol_rad", &c.pos_tol_rad, 0.1)?, tol("vel_tol_rad_s", &c.vel_tol_rad_s, 0.1)?);
     match when.get_ref().as_str() {

@@ -176,8 +176,9 @@ impl<T: CanTransport> Motor for CanMotor<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::hardware::faults::FaultPlan;
     use crate::hardware::virtual_bus::virtual_bus;
-    use crate::hardware::virtual_motor::{Clocking, FaultPlan, VirtualMotor};
+    use crate::hardware::virtual_motor::{Clocking, VirtualMotor};
     use crate::plant::{PendulumParams, State};
     use std::sync::Arc;
     use std::sync::atomic::{AtomicBool, Ordering};

@@ -18,6 +18,7 @@
 
 pub mod backend;
 pub mod driver;
+pub mod faults;
 pub mod firmware;
 pub mod multiturn;
 pub mod protocol;

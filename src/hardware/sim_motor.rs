@@ -1,4 +1,4 @@
-//! The simulated pendulum behind the [`Motor`] trait.
+//! The simulated pendulum behind the motor contract (`crate::actuator::Motor`).
 //!
 //! Each exchange is one loop period: the motor replies with its current state (optionally
 //! quantised like the CAN reply and delayed by `reply_delay_ticks` periods), then applies the
@@ -7,9 +7,10 @@
 //! variant's ±t_max — the plant's own torque limit is *not* applied, so a dry run shows what
 //! the motor would really do). Outside motor mode commands are ignored (τ = 0), as the
 //! firmware does. Every command and enable/disable lands in a shared [`MotorLog`], with the
-//! largest |τ| applied; [`SimFaults`] drop replies or report an error code from a given
-//! exchange on.
+//! largest |τ| applied; a [`FaultPlan`] (the emulator's) loses replies or reports an error
+//! code.
 
+use super::faults::FaultPlan;
 use super::firmware::Firmware;
 use crate::actuator::{HwError, Motor, MotorState};
 use crate::actuator::{MotorCommand, MotorSpec};
@@ -91,15 +92,6 @@ impl MotorLog {
     }
 }
 
-/// Fault injection for tests (exchange numbers are 0-based).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct SimFaults {
-    /// From this exchange on, no reply.
-    pub drop_replies_from: Option<u64>,
-    /// From this exchange on, replies carry this error code.
-    pub error_code_from: Option<(u64, u8)>,
-}
-
 /// The simulated motor and pendulum.
 #[derive(Debug)]
 pub struct SimMotor {
@@ -116,7 +108,7 @@ pub struct SimMotor {
     delay_ticks: usize,
     kicks: Perturber,
     kick: Kick,
-    faults: SimFaults,
+    faults: FaultPlan,
     log: MotorLog,
 }
 
@@ -166,7 +158,7 @@ impl SimMotor {
             delay_ticks: s.reply_delay_ticks as usize,
             kicks: Perturber::default(),
             kick: Kick::default(),
-            faults: SimFaults::default(),
+            faults: FaultPlan::default(),
             log: MotorLog::default(),
         })
     }
@@ -180,7 +172,7 @@ impl SimMotor {
         self.kicks.clone()
     }
     /// Inject faults.
-    pub fn with_faults(mut self, faults: SimFaults) -> Self {
+    pub fn with_faults(mut self, faults: FaultPlan) -> Self {
         self.faults = faults;
         self
     }
@@ -251,12 +243,12 @@ impl Motor for SimMotor {
             self.cmd = *cmd;
         }
         self.advance();
-        let n = self.exchanges;
         self.exchanges += 1;
-        if self.faults.drop_replies_from.is_some_and(|from| n >= from) {
+        let n = self.exchanges;
+        if self.faults.reply_lost(n) {
             return Err(HwError::NoReply);
         }
-        if let Some((_, code)) = self.faults.error_code_from.filter(|(from, _)| n >= *from) {
+        if let Some(code) = self.faults.error_code(n) {
             reply.error_code = Some(code);
         }
         Ok(reply)
@@ -315,10 +307,11 @@ mod tests {
     #[test]
     fn delay_quantisation_and_faults() {
         let p = profile(&["sim.reply_delay_ticks=2", "sim.quantize=true"]);
-        let mut m = SimMotor::from_profile(&p)
-            .unwrap()
-            .with_state(State::new(30.0, 0.0))
-            .with_faults(SimFaults { drop_replies_from: Some(4), error_code_from: Some((3, 6)) });
+        let mut m = SimMotor::from_profile(&p).unwrap().with_state(State::new(30.0, 0.0)).with_faults(FaultPlan {
+            silence_after: Some(5),
+            error_code_after: Some((4, 6)),
+            ..FaultPlan::default()
+        });
         m.enable().unwrap();
         let first = m.exchange(&MotorCommand::ZERO).unwrap();
         assert!((first.pos_rad - 30.0).abs() < 1e-3, "multi-turn position survives the 16-bit wrap: {}", first.pos_rad);

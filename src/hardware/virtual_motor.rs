@@ -21,6 +21,7 @@
 //! (deterministic, for tests and the in-process bus); [`Clocking::RealTime`] advances by the
 //! elapsed wall time (for `pendulum virtual-motor` on a (v)CAN interface).
 
+use super::faults::{FaultPlan, every};
 use super::protocol::{SpecialFrame, decode_command};
 use super::reply::encode_reply;
 use super::transport::{CanTransport, Frame};
@@ -33,23 +34,6 @@ use crate::plant::{PendulumParams, State};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
-
-/// Faults to inject, counted in frames received (1-based).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct FaultPlan {
-    /// Drop every k-th reply (0: never).
-    pub drop_every: u64,
-    /// From this frame on, never reply (bus silence).
-    pub silence_after: Option<u64>,
-    /// Hold back every k-th reply and send it together with the next one (a late reply).
-    pub late_every: u64,
-    /// Every k-th reply is cut to 3 bytes (corrupted).
-    pub corrupt_every: u64,
-    /// Every k-th reply carries another motor's id in `data[0]`.
-    pub wrong_id_every: u64,
-    /// From frame N on, report this error code (forces 8-byte replies).
-    pub error_code_after: Option<(u64, u8)>,
-}
 
 /// How the emulator's physics advance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -195,22 +179,18 @@ impl VirtualMotor {
         self.inject(reply, out);
     }
 
-    fn every(k: u64, n: u64) -> bool {
-        k > 0 && n.is_multiple_of(k)
-    }
-
     fn inject(&mut self, mut reply: Frame, out: &mut Vec<Frame>) {
         let (f, n) = (&self.faults, self.frames);
-        if f.silence_after.is_some_and(|s| n >= s) || Self::every(f.drop_every, n) {
+        if f.silent(n) || every(f.drop_every, n) {
             return;
         }
-        if Self::every(f.corrupt_every, n) {
+        if every(f.corrupt_every, n) {
             reply.len = 3;
         }
-        if Self::every(f.wrong_id_every, n) {
+        if every(f.wrong_id_every, n) {
             reply.data[0] = self.motor_id.wrapping_add(1);
         }
-        if Self::every(f.late_every, n) {
+        if every(f.late_every, n) {
             self.held_back = Some(reply);
             return;
         }

@@ -22,12 +22,7 @@ impl Locator for Loc<'_> {
 }
 
 pub(super) fn state(loc: &Loc<'_>, field: &str, f: &Field<[f64; 2]>) -> Result<State, ConfigError> {
-    let [a, b] = *f.get_ref();
-    if a.is_finite() && b.is_finite() && a.abs() <= 100.0 && b.abs() <= 100.0 {
-        Ok(State::new(a, b))
-    } else {
-        Err(invalid(loc, field, f, "is not a state (accepted: [θ, θ̇] with |θ| ≤ 100 rad, |θ̇| ≤ 100 rad/s)".into()))
-    }
+    crate::config::check::state(loc, field, f)
 }
 
 pub(super) fn step(loc: &Loc<'_>, i: usize, f: &Field<RawStep>, dir: &Path) -> Result<Step, ConfigError> {

@@ -1,7 +1,9 @@
-//! Composition: what `run`, `console` and `script` share to set up a session — opening the
-//! profile's motor (with the simulated motor's kick handle). The layers below know nothing of
-//! each other's wiring; the front ends above stay thin.
+//! Composition: what `run`, `console`, `script` and `plan` share — opening the profile's
+//! motor (with the simulated motor's kick handle) and planning within the profile's limits.
+//! The layers below know nothing of each other's wiring; the front ends above stay thin.
 
 mod motor;
+mod plan;
 
 pub use motor::{OpenedMotor, SessionError, open_motor};
+pub use plan::{CheckedPlan, PlanFailure, plan_within_limits};

@@ -6,7 +6,8 @@ use pendulum::actuator::MotorCommand;
 use pendulum::actuator::{HwError, Motor, MotorState};
 use pendulum::config::Profile;
 use pendulum::controllers::{ControlError, Controller, Measurement, Output, ZeroTorque};
-use pendulum::hardware::sim_motor::{MotorEvent, SimFaults, SimMotor};
+use pendulum::hardware::faults::FaultPlan;
+use pendulum::hardware::sim_motor::{MotorEvent, SimMotor};
 use pendulum::plant::State;
 use pendulum::runtime::{Clock, Command, EStopLatch, ScriptedClock, SessionBuilder, SessionConfig};
 use pendulum::telemetry::{EventKind, Fault, SessionReport, SessionState, Telemetry};
@@ -64,7 +65,7 @@ fn run(
     p: &Profile,
     x0: State,
     c: Box<dyn Controller>,
-    faults: SimFaults,
+    faults: FaultPlan,
     clock: Option<Box<dyn Clock>>,
     schedule: Vec<(u64, Command)>,
 ) -> Run {
@@ -133,7 +134,7 @@ fn latched_schedule(quit_at: u64) -> Vec<(u64, Command)> {
 #[test]
 fn velocity_limit_trips_and_latches() {
     let p = profile(&["safety.max_velocity_rad_s=3"]);
-    let r = run(&p, State::new(1.5, 0.0), Box::new(ZeroTorque), SimFaults::default(), None, latched_schedule(600));
+    let r = run(&p, State::new(1.5, 0.0), Box::new(ZeroTorque), FaultPlan::default(), None, latched_schedule(600));
     assert_safe_stop(&r, Fault::VelocityLimit);
     assert!(refused(&r, "arm") && refused(&r, "start"));
 }
@@ -141,7 +142,7 @@ fn velocity_limit_trips_and_latches() {
 #[test]
 fn position_limit_trips() {
     let p = profile(&["safety.max_position_rad=1.0"]);
-    let r = run(&p, State::new(0.0, 5.0), Box::new(ZeroTorque), SimFaults::default(), None, latched_schedule(600));
+    let r = run(&p, State::new(0.0, 5.0), Box::new(ZeroTorque), FaultPlan::default(), None, latched_schedule(600));
     assert_safe_stop(&r, Fault::PositionLimit);
     assert!(r.samples[trip_tick(&r) as usize].pos_rad > 1.0);
 }
@@ -152,7 +153,7 @@ fn nan_torque_trips() {
         &profile(&[]),
         State::DOWN,
         Misbehave::new(0.5, 20, "nan"),
-        SimFaults::default(),
+        FaultPlan::default(),
         None,
         latched_schedule(600),
     );
@@ -166,7 +167,7 @@ fn controller_error_trips() {
         &profile(&[]),
         State::DOWN,
         Misbehave::new(0.5, 20, "error"),
-        SimFaults::default(),
+        FaultPlan::default(),
         None,
         latched_schedule(600),
     );
@@ -179,7 +180,7 @@ fn controller_panic_trips() {
         &profile(&[]),
         State::DOWN,
         Misbehave::new(0.5, 20, "panic"),
-        SimFaults::default(),
+        FaultPlan::default(),
         None,
         latched_schedule(600),
     );
@@ -189,7 +190,7 @@ fn controller_panic_trips() {
 #[test]
 fn missed_replies_trip_after_the_budget() {
     let p = profile(&["safety.max_missed_replies=5"]);
-    let faults = SimFaults { drop_replies_from: Some(30), ..Default::default() };
+    let faults = FaultPlan { silence_after: Some(31), ..Default::default() };
     let r = run(&p, State::DOWN, Misbehave::new(0.5, 1000, ""), faults, None, latched_schedule(600));
     assert_safe_stop(&r, Fault::MissedReplies);
     assert_eq!(trip_tick(&r), 34, "the fifth consecutive miss");
@@ -202,7 +203,7 @@ fn missed_replies_trip_after_the_budget() {
 
 #[test]
 fn motor_error_code_trips() {
-    let faults = SimFaults { error_code_from: Some((30, 2)), ..Default::default() };
+    let faults = FaultPlan { error_code_after: Some((31, 2)), ..Default::default() };
     let r = run(&profile(&[]), State::DOWN, Misbehave::new(0.5, 1000, ""), faults, None, latched_schedule(600));
     assert_safe_stop(&r, Fault::MotorError(2));
     assert_eq!(trip_tick(&r), 30);
@@ -213,7 +214,7 @@ fn overruns_beyond_the_budget_trip() {
     let p = profile(&["safety.max_overruns=3"]);
     let clock: Box<dyn Clock> = Box::new(ScriptedClock::late_from(40, 0.004));
     let r =
-        run(&p, State::DOWN, Misbehave::new(0.5, 1000, ""), SimFaults::default(), Some(clock), latched_schedule(600));
+        run(&p, State::DOWN, Misbehave::new(0.5, 1000, ""), FaultPlan::default(), Some(clock), latched_schedule(600));
     assert_safe_stop(&r, Fault::Overrun);
     assert_eq!(trip_tick(&r), 43, "the fourth consecutive overrun");
 }
@@ -223,7 +224,7 @@ fn reset_needs_rest_then_arming_works_again() {
     let p = profile(&["safety.max_velocity_rad_s=3", "safety.stop_damping_s=5", "safety.stop_damping_kd=2"]);
     let mut s = basic(2000);
     s.extend([(100, Command::Reset), (300, Command::Arm), (1800, Command::Reset), (1810, Command::Arm)]);
-    let r = run(&p, State::new(1.5, 0.0), Box::new(ZeroTorque), SimFaults::default(), None, s);
+    let r = run(&p, State::new(1.5, 0.0), Box::new(ZeroTorque), FaultPlan::default(), None, s);
     assert!(trip_tick(&r) < 100);
     assert!(refused(&r, "reset") && refused(&r, "arm"), "refused while the stop runs");
     assert!(accepted(&r, "reset"));
@@ -248,7 +249,7 @@ fn every_state_transition() {
         (60, Command::Disarm),
         (70, Command::Quit),
     ];
-    let r = run(&profile(&[]), State::DOWN, Misbehave::new(0.3, 10_000, ""), SimFaults::default(), None, s);
+    let r = run(&profile(&[]), State::DOWN, Misbehave::new(0.3, 10_000, ""), FaultPlan::default(), None, s);
     use SessionState::*;
     let at = |t: usize| r.samples[t].state;
     assert_eq!(
@@ -277,7 +278,7 @@ fn switching_the_controller_is_atomic_and_recorded() {
         (10, Command::SwitchController(Misbehave::new(-0.7, 1000, ""), "minus".into())),
         (20, Command::Quit),
     ];
-    let r = run(&profile(&[]), State::DOWN, Misbehave::new(0.7, 1000, ""), SimFaults::default(), None, s);
+    let r = run(&profile(&[]), State::DOWN, Misbehave::new(0.7, 1000, ""), FaultPlan::default(), None, s);
     assert_eq!(r.samples[9].des_torque_nm, 0.7);
     assert_eq!(r.samples[10].des_torque_nm, -0.7, "the switch takes effect in its tick");
     assert!(r.report.events.iter().any(|e| e.tick == 10 && e.kind == EventKind::Switched("minus".into())));
@@ -287,7 +288,7 @@ fn switching_the_controller_is_atomic_and_recorded() {
 fn estop_command_zeroes_the_same_tick_and_latches() {
     let mut s = latched_schedule(600);
     s.push((50, Command::EStop));
-    let r = run(&profile(&[]), State::DOWN, Misbehave::new(0.5, 10_000, ""), SimFaults::default(), None, s);
+    let r = run(&profile(&[]), State::DOWN, Misbehave::new(0.5, 10_000, ""), FaultPlan::default(), None, s);
     assert_safe_stop(&r, Fault::EStop);
     assert_eq!(trip_tick(&r), 50);
     let cmds: Vec<_> = r
@@ -383,7 +384,7 @@ fn physics(s: &[Telemetry]) -> Vec<[f64; 8]> {
 fn fast_runs_are_identical_and_match_a_paced_run() {
     let p = profile(&[]);
     let make = || pendulum::controllers::build_controller("energy-shaping", &p).unwrap().0;
-    let fast = |_| run(&p, State::new(0.3, 0.0), make(), SimFaults::default(), None, basic(40));
+    let fast = |_| run(&p, State::new(0.3, 0.0), make(), FaultPlan::default(), None, basic(40));
     let (a, b) = (fast(0), fast(1));
     assert_eq!(a.samples.len(), 41, "40 ticks and the final sample");
     assert_eq!(physics(&a.samples), physics(&b.samples));
@@ -391,7 +392,7 @@ fn fast_runs_are_identical_and_match_a_paced_run() {
         &p,
         State::new(0.3, 0.0),
         make(),
-        SimFaults::default(),
+        FaultPlan::default(),
         Some(Box::new(pendulum::runtime::RealClock::new(0.005))),
         basic(40),
     );

@@ -207,3 +207,36 @@ fn an_rms_torque_above_the_rating_warns_then_trips() {
     let (quiet, _) = on_sim(&profile(&[]).unwrap(), State::new(1.5, 0.0), "gravity-compensation", None, 2000);
     assert_eq!(quiet.fault, None, "2.5 N·m held is far below the 6 N·m rating");
 }
+
+/// One firmware law for both simulators: the runtime's simulated motor and the CAN emulator
+/// give the same trajectory for the same (decoded) command stream.
+#[test]
+fn the_simulated_motor_and_the_emulator_follow_one_law() {
+    use pendulum::actuator::{Motor, MotorCommand};
+    use pendulum::hardware::transport::Frame;
+    use pendulum::hardware::{ENTER_MOTOR_MODE, decode_command, encode_command_bounded};
+    let p = profile(&[]).unwrap();
+    let spec = p.motor_spec().unwrap().clone();
+    let x0 = State::new(0.4, -1.0);
+    let mut sim = SimMotor::from_profile(&p).unwrap().with_state(x0);
+    let mut emu = VirtualMotor::new(spec.clone(), 1, p.pendulum, x0);
+    let mut out = Vec::new();
+    emu.handle(&Frame::new(1, &ENTER_MOTOR_MODE), &mut out);
+    sim.enable().unwrap();
+    for k in 0..600 {
+        let t = k as f64 * 0.005;
+        let cmd =
+            MotorCommand { pos_rad: (2.0 * t).sin(), vel_rad_s: 0.0, kp: 3.0, kd: 0.05, torque_nm: (5.0 * t).cos() };
+        let bytes = encode_command_bounded(&cmd, &spec);
+        out.clear();
+        emu.handle(&Frame::new(1, &bytes), &mut out);
+        emu.advance(p.loop_.period_s());
+        sim.exchange(&decode_command(&bytes, &spec)).unwrap();
+        let (a, b) = (sim.state(), emu.state());
+        assert!(
+            (a.theta_rad - b.theta_rad).abs() < 1e-12 && (a.omega_rad_s - b.omega_rad_s).abs() < 1e-12,
+            "tick {k}: sim {a:?} vs emulator {b:?}"
+        );
+    }
+    assert!((sim.state().theta_rad - x0.theta_rad).abs() > 0.1, "the command stream moved the pendulum");
+}
