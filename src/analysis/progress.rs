@@ -1,78 +1,47 @@
-//! A progress counter shared by the benchmark's worker threads, and a bar drawn on stderr.
-//!
-//! Workers only bump an atomic counter ([`Progress::tick`]); a separate thread redraws the bar
-//! every 100 ms while stderr is a terminal, so the hot loops never touch the terminal.
+//! Progress of the benchmark's runs: a counter the worker threads bump, drawn as a bar on
+//! stderr by `indicatif` (hidden when stderr is not a terminal, rate-limited, cleared when
+//! done so it never stays in the scrollback between the table's rows).
 
-use std::io::{IsTerminal, Write};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::time::Duration;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// Finished and expected runs.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct Progress {
-    done: AtomicUsize,
-    total: AtomicUsize,
-    finished: AtomicBool,
+    bar: ProgressBar,
 }
 
 impl Progress {
-    /// A counter expecting `total` runs.
+    /// A counter expecting `total` runs, drawn nowhere.
     pub fn new(total: usize) -> Self {
-        Self { done: AtomicUsize::new(0), total: AtomicUsize::new(total), finished: AtomicBool::new(false) }
+        Self { bar: ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::hidden()) }
+    }
+    /// A counter drawn as a bar labelled `label` on stderr (when it is a terminal).
+    pub fn shown(label: &str, total: usize) -> Self {
+        let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+        let style = ProgressStyle::with_template("{msg} [{bar:30}] {pos:>6}/{len} {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("#-");
+        bar.set_style(style);
+        bar.set_message(label.to_string());
+        Self { bar }
     }
     /// One more run finished.
     #[inline]
     pub fn tick(&self) {
-        self.done.fetch_add(1, Ordering::Relaxed);
+        self.bar.inc(1);
     }
     /// Expect `n` more runs.
     pub fn add_total(&self, n: usize) {
-        self.total.fetch_add(n, Ordering::Relaxed);
+        self.bar.inc_length(n as u64);
     }
     /// (done, total).
     pub fn counts(&self) -> (usize, usize) {
-        (self.done.load(Ordering::Relaxed), self.total.load(Ordering::Relaxed))
+        (self.bar.position() as usize, self.bar.length().unwrap_or(0) as usize)
     }
-    /// Stop the bar (it draws a last frame and a newline).
+    /// Remove the bar from the terminal.
     pub fn finish(&self) {
-        self.finished.store(true, Ordering::Relaxed);
+        self.bar.finish_and_clear();
     }
-    fn is_finished(&self) -> bool {
-        self.finished.load(Ordering::Relaxed)
-    }
-}
-
-/// One frame of the bar, e.g. `bench energy-shaping-lqr [########----------]  412/1209`.
-pub fn render(label: &str, done: usize, total: usize, width: usize) -> String {
-    let total = total.max(1);
-    let filled = (done.min(total) * width) / total;
-    format!("{label} [{}{}] {done:>6}/{total}", "#".repeat(filled), "-".repeat(width - filled))
-}
-
-/// Run `work` while a bar for `progress` is drawn on stderr (only if stderr is a terminal).
-pub fn with_bar<R: Send>(label: &str, progress: &Progress, work: impl FnOnce() -> R + Send) -> R {
-    if !std::io::stderr().is_terminal() {
-        return work();
-    }
-    std::thread::scope(|s| {
-        let drawer = s.spawn(|| {
-            let mut err = std::io::stderr();
-            loop {
-                let last = progress.is_finished();
-                let (d, t) = progress.counts();
-                let _ = write!(err, "\r{}", render(label, d, t, 30));
-                if last {
-                    let _ = writeln!(err);
-                    break;
-                }
-                std::thread::sleep(Duration::from_millis(100));
-            }
-        });
-        let r = work();
-        progress.finish();
-        let _ = drawer.join();
-        r
-    })
 }
 
 #[cfg(test)]
@@ -80,12 +49,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn renders_and_counts() {
+    fn counts() {
         let p = Progress::new(4);
         p.tick();
         p.add_total(4);
         assert_eq!(p.counts(), (1, 8));
-        assert_eq!(render("x", 2, 4, 4), "x [##--]      2/4");
-        assert_eq!(with_bar("y", &p, || 7), 7);
+        p.finish();
     }
 }

@@ -9,7 +9,7 @@ use super::CliError;
 use super::common::{ProfileArgs, parse_seconds};
 use super::paths::{Files, write_atomic, write_json_atomic};
 use crate::analysis::benchmark::ControllerFactory;
-use crate::analysis::progress::{Progress, with_bar};
+use crate::analysis::progress::Progress;
 use crate::analysis::report::{BenchReport, to_json, to_toml};
 use crate::analysis::{BenchConfig, BenchResult, run_benchmark};
 use crate::config::Profile;
@@ -127,10 +127,10 @@ fn bench_all(cfg: &BenchConfig, factories: &[PresetFactory]) -> Result<Vec<(Stri
     let start = Instant::now();
     for f in factories {
         let t0 = Instant::now();
-        let progress = Progress::new(cfg.total_runs());
-        let label = format!("bench {:<20}", f.name);
-        let r =
-            with_bar(&label, &progress, || run_benchmark(cfg, f.make.as_ref(), &progress)).map_err(CliError::failed)?;
+        let progress = Progress::shown(&format!("bench {:<20}", f.name), cfg.total_runs());
+        let r = run_benchmark(cfg, f.make.as_ref(), &progress);
+        progress.finish();
+        let r = r.map_err(CliError::failed)?;
         print_row(&f.name, &r, t0.elapsed().as_secs_f64());
         out.push((f.name.clone(), r));
     }

@@ -104,9 +104,10 @@ pub fn run(a: &LeaderboardArgs) -> Result<ExitCode, CliError> {
             torque_nm: traj.torque_nm(),
         };
         sim.push(SimEntry { name: f.name.clone(), description: description(&f.name), metrics: sim_metrics(&data) });
-        let progress = Progress::new(cfg.total_runs());
-        let result =
-            with_threads(a.threads, || run_benchmark(&cfg, f.make.as_ref(), &progress))?.map_err(CliError::failed)?;
+        let progress = Progress::shown(&format!("leaderboard {:<20}", f.name), cfg.total_runs());
+        let result = with_threads(a.threads, || run_benchmark(&cfg, f.make.as_ref(), &progress));
+        progress.finish();
+        let result = result?.map_err(CliError::failed)?;
         robust.push(RobustEntry { name: f.name.clone(), result });
     }
     let (sim_md, sim_csv) = simulation_tables(&sim);

@@ -6,7 +6,6 @@
 //! on a log axis; infinite swing-up times and "no successful torque limit" are written out
 //! instead of drawn.
 
-use super::text::GlyphBackend;
 use super::{PlotError, drawing_err};
 use crate::analysis::report::NamedMetrics;
 use plotters::coord::Shift;
@@ -63,7 +62,7 @@ pub fn plot_bench(entries: &[BarEntry], sources: &[String], out: &Path) -> Resul
         return Err(PlotError::Input("no results to plot".into()));
     }
     let panel_h = (28 * entries.len() as u32 + 90).max(240);
-    let root = GlyphBackend::new(out, (1600, 4 * panel_h + 90)).into_drawing_area();
+    let root = super::backend(out, (1600, 4 * panel_h + 90)).into_drawing_area();
     root.fill(&WHITE).map_err(drawing_err)?;
     let (head, body) = root.split_vertically(90);
     head.draw(&Text::new("Benchmark criteria", (20, 12), ("sans-serif", 26))).map_err(drawing_err)?;

@@ -5,7 +5,6 @@
 //! show their policy at the start of their trajectory. A blue–white–red scale spans ±τmax; cells
 //! where the controller gives no torque (an LQR outside its region) are grey, errors black.
 
-use super::text::GlyphBackend;
 use super::{PlotError, drawing_err};
 use crate::controllers::{Controller, Measurement};
 use crate::plant::State;
@@ -61,7 +60,7 @@ fn cell_colour(v: Option<Option<f64>>, limit: f64) -> RGBColor {
 
 /// Draw the heatmap with a colour bar into a PNG.
 pub fn plot_policy(grid: &PolicyGrid, limit_nm: f64, title: &str, out: &Path) -> Result<(), PlotError> {
-    let root = GlyphBackend::new(out, (1100, 800)).into_drawing_area();
+    let root = super::backend(out, (1100, 800)).into_drawing_area();
     root.fill(&WHITE).map_err(drawing_err)?;
     let root = root.titled(title, ("sans-serif", 24)).map_err(drawing_err)?;
     let (main, bar) = root.split_horizontally(940);

@@ -8,7 +8,6 @@
 //! others by column name (`meas_*` and `des_*` accepted; `des_time` if present, else `time`;
 //! empty or non-numeric cells are gaps).
 
-use super::text::GlyphBackend;
 use super::{PlotError, drawing_err};
 use crate::traj::read_csv;
 use plotters::prelude::*;
@@ -83,7 +82,7 @@ fn range(series: &[&[(f64, f64)]], pick: impl Fn(&(f64, f64)) -> f64) -> (f64, f
 
 /// Draw the three panels of `run` into a PNG.
 pub fn plot_run(run: &RunSeries, title: &str, out: &Path) -> Result<(), PlotError> {
-    let root = GlyphBackend::new(out, (1200, 900)).into_drawing_area();
+    let root = super::backend(out, (1200, 900)).into_drawing_area();
     root.fill(&WHITE).map_err(drawing_err)?;
     let root = root.titled(title, ("sans-serif", 24)).map_err(drawing_err)?;
     let panels = root.split_evenly((3, 1));
