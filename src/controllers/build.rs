@@ -58,14 +58,12 @@ pub enum BuildError {
         source: RiccatiError,
     },
     /// The preset's torque limit exceeds the profile's.
-    #[error("{path}: 'torque_limit_nm' = {value} is above the profile's limit (accepted: 0 < x ≤ {limit} N·m)")]
+    #[error("{path}: 'torque_limit_nm' = {} {source}", source.asked_nm)]
     TorqueLimit {
         /// Preset file.
         path: String,
-        /// Preset value.
-        value: f64,
-        /// Profile limit.
-        limit: f64,
+        /// The values.
+        source: crate::plant::LimitAbove,
     },
     /// The MPC's solver could not be set up.
     #[error("preset '{preset}': {reason}")]
@@ -164,17 +162,9 @@ pub fn build_from_preset(
     if depth > 4 {
         return Err(BuildError::TooDeep(preset.name.clone()));
     }
-    let mut p = *model;
-    if let Some(tl) = preset.torque_limit_nm {
-        if tl > model.torque_limit_nm {
-            return Err(BuildError::TorqueLimit {
-                path: preset.path.display().to_string(),
-                value: tl,
-                limit: model.torque_limit_nm,
-            });
-        }
-        p.torque_limit_nm = tl;
-    }
+    let p = model
+        .with_lower_limit(preset.torque_limit_nm)
+        .map_err(|source| BuildError::TorqueLimit { path: preset.path.display().to_string(), source })?;
     let riccati = |source| BuildError::Riccati { preset: preset.name.clone(), source };
     let mut c: Box<dyn Controller> = match &preset.spec {
         PresetSpec::OpenLoop { trajectory, playback } => {

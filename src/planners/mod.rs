@@ -16,6 +16,7 @@ pub mod cost;
 pub mod dircol;
 pub mod fddp;
 pub mod ilqr;
+pub mod ilqr_keys;
 pub mod kkt;
 pub mod model;
 pub mod nlp;

@@ -7,7 +7,8 @@
 use super::cost::CostWeights;
 use super::dircol::{DircolPlanner, DircolSettings};
 use super::fddp::{FddpPlanner, FddpSettings};
-use super::ilqr::{Derivatives, IlqrPlanner, IlqrSettings};
+use super::ilqr::{IlqrPlanner, IlqrSettings};
+use super::ilqr_keys::{IlqrValues, WEIGHT_MAX};
 use super::{PlanProblem, Planner};
 use crate::config::check::{Locator, integer, invalid, number, required};
 use crate::config::raw::Field;
@@ -243,18 +244,12 @@ impl PlanPreset {
 
     /// The planning problem on `params` (the preset's torque limit if lower; it must not be higher).
     pub fn problem(&self, params: &PendulumParams) -> Result<PlanProblem, ConfigError> {
-        let mut p = *params;
-        if let Some(tl) = self.torque_limit_nm {
-            if tl > params.torque_limit_nm {
-                return Err(ConfigError::Invalid {
-                    location: self.path.display().to_string(),
-                    field: "torque_limit_nm".into(),
-                    value: tl.to_string(),
-                    reason: format!("is above the profile's limit (accepted: 0 < x ≤ {} N·m)", params.torque_limit_nm),
-                });
-            }
-            p.torque_limit_nm = tl;
-        }
+        let p = params.with_lower_limit(self.torque_limit_nm).map_err(|e| ConfigError::Invalid {
+            location: self.path.display().to_string(),
+            field: "torque_limit_nm".into(),
+            value: e.asked_nm.to_string(),
+            reason: e.to_string(),
+        })?;
         Ok(PlanProblem { params: p, start: self.start, goal: self.goal })
     }
 
@@ -298,47 +293,36 @@ fn scheme(loc: &Loc<'_>, f: &Option<Field<String>>, default: Scheme) -> Result<S
     f.as_ref().map_or(Ok(default), |f| f.get_ref().parse().map_err(|e: String| invalid(loc, "integrator", f, e)))
 }
 
-const W_MAX: f64 = 1e12;
-
 fn ilqr_spec(loc: &Loc<'_>, raw: &RawPlan) -> Result<PlanSpec, ConfigError> {
     let d = IlqrSettings::default();
-    let w = |field: &str, f: &Option<Field<f64>>| opt(loc, field, f, 0.0, 0.0, W_MAX);
-    let derivatives = match &raw.derivatives {
-        None => Derivatives::Consistent,
-        Some(f) => match f.get_ref().as_str() {
-            "consistent" => Derivatives::Consistent,
-            "reference" => Derivatives::Reference,
-            _ => {
-                return Err(invalid(loc, "derivatives", f, "is not accepted (accepted: consistent, reference)".into()));
-            }
-        },
+    let defaults = IlqrValues {
+        n: d.n,
+        max_iter: d.max_iter,
+        break_cost_redu: d.break_cost_redu,
+        regu_init: d.regu_init,
+        line_search: d.line_search,
+        derivatives: d.derivatives,
+        n_x: 2,
+        scheme: Scheme::Rk4,
+        weights: CostWeights { s_cu: 0.0, s_cp: 0.0, s_cv: 0.0, s_cen: 0.0, f_cp: 0.0, f_cv: 0.0, f_cen: 0.0 },
     };
-    let n_x = count(loc, "n_x", &raw.n_x, 2, 2, 3)?;
+    let v = defaults.parse(loc, "", &crate::planners::ilqr_keys::ilqr_keys!(raw))?;
     let settings = IlqrSettings {
-        n: count(loc, "n", &raw.n, d.n, 2, 100_000)?,
-        max_iter: count(loc, "max_iter", &raw.max_iter, d.max_iter, 1, 100_000)?,
-        break_cost_redu: opt(loc, "break_cost_redu", &raw.break_cost_redu, d.break_cost_redu, 0.0, 1e9)?,
-        regu_init: opt(loc, "regu_init", &raw.regu_init, d.regu_init, 0.01, 1e4)?,
-        line_search: raw.line_search.as_ref().is_none_or(|f| *f.get_ref()),
-        derivatives,
+        n: v.n,
+        max_iter: v.max_iter,
+        break_cost_redu: v.break_cost_redu,
+        regu_init: v.regu_init,
+        line_search: v.line_search,
+        derivatives: v.derivatives,
         init_torque_nm: opt(loc, "init_torque_nm", &raw.init_torque_nm, d.init_torque_nm, -1e3, 1e3)?,
     };
-    let weights = CostWeights {
-        s_cu: w("s_cu", &raw.s_cu)?,
-        s_cp: w("s_cp", &raw.s_cp)?,
-        s_cv: w("s_cv", &raw.s_cv)?,
-        s_cen: w("s_cen", &raw.s_cen)?,
-        f_cp: w("f_cp", &raw.f_cp)?,
-        f_cv: w("f_cv", &raw.f_cv)?,
-        f_cen: w("f_cen", &raw.f_cen)?,
-    };
     let dt_s = num(loc, "dt_s", required(loc, "dt_s", &raw.dt_s, "the step in s, e.g. 0.01")?, 0.0, true, 1.0)?;
-    Ok(PlanSpec::Ilqr { n_x, scheme: scheme(loc, &raw.integrator, Scheme::Rk4)?, dt_s, weights, settings })
+    Ok(PlanSpec::Ilqr { n_x: v.n_x, scheme: v.scheme, dt_s, weights: v.weights, settings })
 }
 
 fn dircol_spec(loc: &Loc<'_>, raw: &RawPlan) -> Result<DircolSettings, ConfigError> {
     let d = DircolSettings::default();
-    let w = |field: &str, f: &Option<Field<f64>>, default: f64| opt(loc, field, f, default, 0.0, W_MAX);
+    let w = |field: &str, f: &Option<Field<f64>>, default: f64| opt(loc, field, f, default, 0.0, WEIGHT_MAX);
     let s = DircolSettings {
         n: count(loc, "n", &raw.n, d.n, 3, 2000)?,
         min_dt_s: opt_pos(loc, "min_dt_s", &raw.min_dt_s, d.min_dt_s, 10.0)?,
@@ -367,7 +351,7 @@ fn dircol_spec(loc: &Loc<'_>, raw: &RawPlan) -> Result<DircolSettings, ConfigErr
 
 fn fddp_spec(loc: &Loc<'_>, raw: &RawPlan) -> Result<FddpSettings, ConfigError> {
     let d = FddpSettings::default();
-    let w = |field: &str, f: &Option<Field<f64>>, default: f64| opt(loc, field, f, default, 0.0, W_MAX);
+    let w = |field: &str, f: &Option<Field<f64>>, default: f64| opt(loc, field, f, default, 0.0, WEIGHT_MAX);
     Ok(FddpSettings {
         n: count(loc, "n", &raw.n, d.n, 1, 100_000)?,
         dt_s: opt_pos(loc, "dt_s", &raw.dt_s, d.dt_s, 1.0)?,
@@ -379,7 +363,7 @@ fn fddp_spec(loc: &Loc<'_>, raw: &RawPlan) -> Result<FddpSettings, ConfigError> 
             "running_cost_torque",
             &raw.running_cost_torque,
             d.running_cost_torque,
-            W_MAX,
+            WEIGHT_MAX,
         )?,
         final_cost_pos: w("final_cost_pos", &raw.final_cost_pos, d.final_cost_pos)?,
         final_cost_vel: w("final_cost_vel", &raw.final_cost_vel, d.final_cost_vel)?,

@@ -26,6 +26,6 @@ pub use energy::{kinetic_energy_j, potential_energy_j, total_energy_j};
 pub use integrate::Scheme;
 pub use kinematics::{forward_kinematics, inverse_kinematics};
 pub use linearize::linearize;
-pub use params::PendulumParams;
+pub use params::{LimitAbove, PendulumParams};
 pub use state::{State, StateDerivative};
 pub use taylor::TaylorPlant;

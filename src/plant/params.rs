@@ -21,7 +21,29 @@ pub struct PendulumParams {
     pub torque_limit_nm: f64,
 }
 
+/// A preset asked for a torque limit above the profile's.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("is above the profile's limit (accepted: 0 < x ≤ {limit_nm} N·m)")]
+pub struct LimitAbove {
+    /// The preset's value, N·m.
+    pub asked_nm: f64,
+    /// The profile's limit, N·m.
+    pub limit_nm: f64,
+}
+
 impl PendulumParams {
+    /// These parameters with the torque limit lowered to `limit_nm` (a preset may lower the
+    /// profile's limit, as the reference's leaderboard entries do, never raise it).
+    pub fn with_lower_limit(&self, limit_nm: Option<f64>) -> Result<Self, LimitAbove> {
+        match limit_nm {
+            Some(asked_nm) if asked_nm > self.torque_limit_nm => {
+                Err(LimitAbove { asked_nm, limit_nm: self.torque_limit_nm })
+            }
+            Some(l) => Ok(Self { torque_limit_nm: l, ..*self }),
+            None => Ok(*self),
+        }
+    }
+
     /// Build parameters; `inertia_kgm2 = None` means the point-mass inertia m·l².
     pub fn new(
         mass_kg: f64,
