@@ -106,7 +106,9 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let mut builder = SessionBuilder::new(SessionConfig::from_profile(&profile));
     let events = builder.events(1024);
     let latch = EStopLatch::new();
-    let recorder = start_recorder(&mut builder, a, &profile, &initial, &latch)?;
+    let meta = crate::session::session_meta(&profile, &initial, if a.hardware { "can" } else { "sim" });
+    let recorder = crate::session::start_recording(&mut builder, &a.rec.sinks(None), &meta, 8192, None, &latch)
+        .map_err(CliError::Failed)?;
     let handle = builder
         .estop_latch(latch.clone())
         .perturber(opened.perturber)
@@ -122,32 +124,6 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     state.recording = a.rec.record.as_ref().or(a.rec.csv.as_ref()).map(|p| (p.display().to_string(), 0));
     let exit = run_ui(&mut state, &handle, &events, &latch, &profile);
     finish(handle, exit, a, recorder)
-}
-
-type RecorderThread = std::thread::JoinHandle<crate::record::Recorder>;
-
-/// The recorder thread when `--record`, `--csv` or `--rerun-connect` is given.
-fn start_recorder(
-    builder: &mut SessionBuilder,
-    a: &ConsoleArgs,
-    profile: &Profile,
-    controller: &str,
-    latch: &EStopLatch,
-) -> Result<Option<RecorderThread>, CliError> {
-    let sinks = a.rec.sinks(None);
-    if sinks.is_empty() {
-        return Ok(None);
-    }
-    let meta = crate::record::RecordingMeta::new(profile, controller)
-        .with("backend", if a.hardware { "can" } else { "sim" })
-        .with("command", std::env::args().collect::<Vec<_>>().join(" "));
-    let rec = crate::record::Recorder::open(&sinks, &meta).map_err(CliError::failed)?;
-    let rx = builder.recorder(8192);
-    // A recording that fails mid-session stops the session (fault `recording`).
-    let on_failure = latch.clone();
-    crate::record::spawn(rx, rec, None, Box::new(move || on_failure.trip_recording()))
-        .map(Some)
-        .map_err(CliError::failed)
 }
 
 fn mode_of(profile: &Profile, hardware: bool) -> Result<Mode, CliError> {
@@ -410,22 +386,14 @@ fn finish(
     handle: SessionHandle,
     exit: Result<Exit, String>,
     a: &ConsoleArgs,
-    recorder: Option<RecorderThread>,
+    recorder: crate::session::Recording,
 ) -> Result<ExitCode, CliError> {
     if matches!(exit, Ok(Exit::InputClosed) | Err(_)) {
         handle.estop(); // the operator's terminal is gone or the UI failed: stop the motor
     }
     let _ = handle.send(Command::Quit);
     let report = handle.join().map_err(CliError::failed)?;
-    let mut recording_failed = false;
-    if let Some(r) = recorder {
-        let rec = r.join().map_err(|_| CliError::Failed("the recorder thread panicked".into()))?;
-        let done = rec.finish(Some(&report));
-        for e in &done.errors {
-            let _ = writeln!(std::io::stderr(), "recording error: {e}");
-        }
-        recording_failed = !done.errors.is_empty();
-    }
+    let recording_failed = !recorder.finish(&report).map_err(CliError::Failed)?.errors.is_empty();
     let mut summary = summary_json(&report, &exit);
     summary["recording_failed"] = json!(recording_failed);
     if let Some(path) = &a.summary {

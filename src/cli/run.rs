@@ -16,9 +16,10 @@ use super::paths::write_json_atomic;
 use crate::config::{MotorBackend, Profile};
 use crate::controllers::build_controller;
 use crate::plant::State;
-use crate::record::{self, Recorder, RecorderSummary, RecordingMeta};
+use crate::record::RecorderSummary;
 use crate::runtime::credit_clock;
 use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionHandle};
+use crate::session;
 use crate::telemetry::SessionReport;
 use clap::Args;
 use serde_json::json;
@@ -97,17 +98,11 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
         builder = builder.clock(Box::new(clock));
         grant = Some(Box::new(move || credits.grant(1)));
     }
-    let rx = builder.recorder(RECORDER_CAPACITY);
-    let sinks = a.rec.sinks(Some(a.duration));
-    let meta = RecordingMeta::new(&profile, &a.controller)
-        .with("backend", if on_hardware { "can" } else { "sim" })
-        .with("command", std::env::args().collect::<Vec<_>>().join(" "));
-    let rec = Recorder::open(&sinks, &meta).map_err(CliError::failed)?;
-    // A recording that fails mid-run stops the session (fault `recording`).
+    let meta = session::session_meta(&profile, &a.controller, if on_hardware { "can" } else { "sim" });
     let latch = EStopLatch::new();
-    let on_failure = latch.clone();
-    let recorder =
-        record::spawn(rx, rec, grant, Box::new(move || on_failure.trip_recording())).map_err(CliError::failed)?;
+    let recording =
+        session::start_recording(&mut builder, &a.rec.sinks(Some(a.duration)), &meta, RECORDER_CAPACITY, grant, &latch)
+            .map_err(CliError::Failed)?;
     let handle = builder
         .estop_latch(latch)
         .perturber(opened.perturber)
@@ -125,11 +120,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     let _ = std::io::stdout().flush();
     supervise(&handle, &signal);
     let report = handle.join().map_err(CliError::failed)?;
-    let rec = recorder.join().map_err(|_| CliError::Failed("the recorder thread panicked".into()))?;
-    let recorded = rec.finish(Some(&report));
-    for e in &recorded.errors {
-        errln!("recording error: {e}");
-    }
+    let recorded = recording.finish(&report).map_err(CliError::Failed)?;
     let summary = summary_json(a, &profile, x0, &report, &recorded);
     if let Some(path) = &a.json {
         write_json_atomic(path, &summary)?;
