@@ -8,6 +8,7 @@
 use super::CliError;
 use super::common::{ProfileArgs, parse_state};
 use super::paths::{Files, write_atomic_with, write_json_atomic};
+use crate::config::check::Bound;
 use crate::config::check::{finite_number, fmt_sig, range_text};
 use crate::controllers::build_controller;
 use crate::plant::Scheme;
@@ -115,12 +116,14 @@ fn seconds(s: &str, what: &str, range: &str, ok: impl Fn(f64) -> bool) -> Result
 /// `--dt`: a finite step in [`DT_RANGE_S`].
 pub fn parse_dt(s: &str) -> Result<f64, String> {
     let (lo, hi) = DT_RANGE_S;
-    seconds(s, "the time step", &range_text((lo, false), (hi, false), "s"), |v| (lo..=hi).contains(&v))
+    seconds(s, "the time step", &range_text(Bound::Closed(lo), Bound::Closed(hi), "s"), |v| (lo..=hi).contains(&v))
 }
 
 /// `--tf`: a finite final time, 0 < tf ≤ [`TF_MAX_S`].
 pub fn parse_tf(s: &str) -> Result<f64, String> {
-    seconds(s, "the final time", &range_text((0.0, true), (TF_MAX_S, false), "s"), |v| v > 0.0 && v <= TF_MAX_S)
+    seconds(s, "the final time", &range_text(Bound::Open(0.0), Bound::Closed(TF_MAX_S), "s"), |v| {
+        v > 0.0 && v <= TF_MAX_S
+    })
 }
 
 /// The step must fit in the span at least once, and the run within [`MAX_STEPS`].

@@ -71,21 +71,50 @@ pub fn required<'a, T>(
     })
 }
 
-/// A finite number in `[lo, hi]` (`lo_open`/`hi_open` make the ends exclusive), with unit.
+/// One end of an accepted range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bound {
+    /// The end itself is accepted (`≤`, `≥`).
+    Closed(f64),
+    /// Only values strictly inside (`<`, `>`).
+    Open(f64),
+    /// No bound on this side (any finite value).
+    Unbounded,
+}
+
+impl Bound {
+    /// Whether `v` is on the accepted side of this bound taken as a lower bound.
+    pub fn admits_from_below(self, v: f64) -> bool {
+        match self {
+            Bound::Closed(lo) => v >= lo,
+            Bound::Open(lo) => v > lo,
+            Bound::Unbounded => true,
+        }
+    }
+    /// Whether `v` is on the accepted side of this bound taken as an upper bound.
+    pub fn admits_from_above(self, v: f64) -> bool {
+        match self {
+            Bound::Closed(hi) => v <= hi,
+            Bound::Open(hi) => v < hi,
+            Bound::Unbounded => true,
+        }
+    }
+}
+
+/// A finite number between `lo` and `hi`, with unit.
 pub fn number(
     loc: &dyn Locator,
     field: &str,
     f: &Field<f64>,
-    (lo, lo_open): (f64, bool),
-    (hi, hi_open): (f64, bool),
+    lo: Bound,
+    hi: Bound,
     unit: &str,
 ) -> Result<f64, ConfigError> {
     let v = *f.get_ref();
-    let ok = v.is_finite() && if lo_open { v > lo } else { v >= lo } && if hi_open { v < hi } else { v <= hi };
-    if ok {
+    if v.is_finite() && lo.admits_from_below(v) && hi.admits_from_above(v) {
         return Ok(v);
     }
-    let range = range_text((lo, lo_open), (hi, hi_open), unit);
+    let range = range_text(lo, hi, unit);
     let what = if v.is_finite() { "is out of range" } else { "is not a finite number" };
     Err(invalid(loc, field, f, format!("{what} (accepted: {range})")))
 }
@@ -139,20 +168,26 @@ pub fn fmt_sig(x: f64) -> String {
     format!("{x:.decimals$}")
 }
 
-/// The accepted range `lo ≤ x ≤ hi` (`<` for open ends) with its unit; an upper bound of
-/// `f64::MAX` (or infinity) is written as "no upper bound", and both ends open as "any
-/// finite number".
-pub fn range_text((lo, lo_open): (f64, bool), (hi, hi_open): (f64, bool), unit: &str) -> String {
-    let lo_op = if lo_open { "<" } else { "≤" };
-    if lo <= -f64::MAX && hi >= f64::MAX {
-        return format!("any finite number{}", with_unit(unit));
+/// The accepted range `lo ≤ x ≤ hi` (`<` for open ends) with its unit: "x > 0 N·m, no upper
+/// bound" when `hi` is unbounded, "any finite number" when both are.
+pub fn range_text(lo: Bound, hi: Bound, unit: &str) -> String {
+    let u = with_unit(unit);
+    match (lo, hi) {
+        (Bound::Unbounded, Bound::Unbounded) => format!("any finite number{u}"),
+        (Bound::Closed(l) | Bound::Open(l), Bound::Unbounded) => {
+            let op = if matches!(lo, Bound::Open(_)) { ">" } else { "≥" };
+            format!("x {op} {}{u}, no upper bound", fmt_bound(l))
+        }
+        (Bound::Unbounded, Bound::Closed(h) | Bound::Open(h)) => {
+            let op = if matches!(hi, Bound::Open(_)) { "<" } else { "≤" };
+            format!("x {op} {}{u}", fmt_bound(h))
+        }
+        (Bound::Closed(l) | Bound::Open(l), Bound::Closed(h) | Bound::Open(h)) => {
+            let lo_op = if matches!(lo, Bound::Open(_)) { "<" } else { "≤" };
+            let hi_op = if matches!(hi, Bound::Open(_)) { "<" } else { "≤" };
+            format!("{} {lo_op} x {hi_op} {}{u}", fmt_bound(l), fmt_bound(h))
+        }
     }
-    if hi >= f64::MAX {
-        let op = if lo_open { ">" } else { "≥" };
-        return format!("x {op} {}{}, no upper bound", fmt_bound(lo), with_unit(unit));
-    }
-    let hi_op = if hi_open { "<" } else { "≤" };
-    format!("{} {lo_op} x {hi_op} {}{}", fmt_bound(lo), fmt_bound(hi), with_unit(unit))
 }
 
 #[cfg(test)]
@@ -175,7 +210,7 @@ mod tests {
         assert_eq!(fmt_bound(1e9), "1000000000");
         assert_eq!(fmt_bound(1e-300), "1e-300");
         assert_eq!(fmt_bound(-f64::MAX), "-1.7976931348623157e308");
-        assert_eq!(range_text((0.0, true), (f64::MAX, false), "N·m"), "x > 0 N·m, no upper bound");
-        assert_eq!(range_text((1e-5, false), (0.1, false), "s"), "0.00001 ≤ x ≤ 0.1 s");
+        assert_eq!(range_text(Bound::Open(0.0), Bound::Unbounded, "N·m"), "x > 0 N·m, no upper bound");
+        assert_eq!(range_text(Bound::Closed(1e-5), Bound::Closed(0.1), "s"), "0.00001 ≤ x ≤ 0.1 s");
     }
 }

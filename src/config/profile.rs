@@ -1,6 +1,7 @@
 //! The validated bench profile: pendulum, motor, loop, safety envelope, simulated motor and
 //! recording settings. See `docs/profiles.md` for every key and its accepted range.
 
+use super::check::Bound;
 use super::check::{Locator, integer, invalid, number, required};
 use super::error::ConfigError;
 use super::overrides::Override;
@@ -275,9 +276,6 @@ fn validate_model(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<&'static MotorSpec,
     })
 }
 
-const OPEN: bool = true;
-const CLOSED: bool = false;
-
 /// The smallest pendulum the plant model accepts: below these the dynamics divide by almost
 /// nothing (a mass of 5e-324 kg turns the state into NaN within one step).
 pub const MIN_MASS_KG: f64 = 1e-3;
@@ -294,17 +292,17 @@ fn validate_pendulum(
     spec: &MotorSpec,
 ) -> Result<(PendulumParams, Option<f64>), ConfigError> {
     let p = &raw.pendulum;
-    let num = |field: &str, f: &Option<Field<f64>>, lo: (f64, bool), hi: (f64, bool), unit: &str| {
+    let num = |field: &str, f: &Option<Field<f64>>, lo: Bound, hi: Bound, unit: &str| {
         let name = format!("pendulum.{field}");
         number(ctx, &name, required(ctx, &name, f, unit)?, lo, hi, unit)
     };
-    let mass = num("mass_kg", &p.mass_kg, (MIN_MASS_KG, CLOSED), (100.0, CLOSED), "kg")?;
-    let length = num("length_m", &p.length_m, (MIN_LENGTH_M, CLOSED), (10.0, CLOSED), "m")?;
-    let damping = num("damping_nms", &p.damping_nms, (0.0, CLOSED), (100.0, CLOSED), "N·m·s/rad")?;
-    let coulomb = num("coulomb_nm", &p.coulomb_nm, (0.0, CLOSED), (100.0, CLOSED), "N·m")?;
-    let gravity = num("gravity_m_s2", &p.gravity_m_s2, (MIN_GRAVITY_M_S2, CLOSED), (100.0, CLOSED), "m/s²")?;
+    let mass = num("mass_kg", &p.mass_kg, Bound::Closed(MIN_MASS_KG), Bound::Closed(100.0), "kg")?;
+    let length = num("length_m", &p.length_m, Bound::Closed(MIN_LENGTH_M), Bound::Closed(10.0), "m")?;
+    let damping = num("damping_nms", &p.damping_nms, Bound::Closed(0.0), Bound::Closed(100.0), "N·m·s/rad")?;
+    let coulomb = num("coulomb_nm", &p.coulomb_nm, Bound::Closed(0.0), Bound::Closed(100.0), "N·m")?;
+    let gravity = num("gravity_m_s2", &p.gravity_m_s2, Bound::Closed(MIN_GRAVITY_M_S2), Bound::Closed(100.0), "m/s²")?;
     let limit_field = required(ctx, "pendulum.torque_limit_nm", &p.torque_limit_nm, "N·m")?;
-    let limit = number(ctx, "pendulum.torque_limit_nm", limit_field, (0.0, OPEN), (f64::MAX, CLOSED), "N·m")?;
+    let limit = number(ctx, "pendulum.torque_limit_nm", limit_field, Bound::Open(0.0), Bound::Unbounded, "N·m")?;
     if limit > spec.peak_torque_nm {
         let peak = spec.peak_torque_nm;
         return Err(invalid(
@@ -315,7 +313,14 @@ fn validate_pendulum(
         ));
     }
     let inertia = match &p.inertia_kgm2 {
-        Some(f) => Some(number(ctx, "pendulum.inertia_kgm2", f, (MIN_INERTIA_KGM2, CLOSED), (100.0, CLOSED), "kg·m²")?),
+        Some(f) => Some(number(
+            ctx,
+            "pendulum.inertia_kgm2",
+            f,
+            Bound::Closed(MIN_INERTIA_KGM2),
+            Bound::Closed(100.0),
+            "kg·m²",
+        )?),
         None => {
             let point_mass = mass * length * length;
             if point_mass < MIN_INERTIA_KGM2 {
@@ -359,7 +364,7 @@ fn validate_motor(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<M
         }
     };
     let gain = |field: &str, f: &Option<Field<f64>>, max: f64| {
-        f.as_ref().map_or(Ok(0.0), |f| number(ctx, field, f, (0.0, CLOSED), (max, CLOSED), ""))
+        f.as_ref().map_or(Ok(0.0), |f| number(ctx, field, f, Bound::Closed(0.0), Bound::Closed(max), ""))
     };
     Ok(MotorConfig {
         backend,
@@ -419,8 +424,8 @@ fn validate_gains(
 
 fn validate_safety(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<SafetyLimits, ConfigError> {
     let s = &raw.safety;
-    let num = |field: &str, f: &Option<Field<f64>>, default: f64, lo: (f64, bool), hi: f64, unit: &str| {
-        f.as_ref().map_or(Ok(default), |f| number(ctx, &format!("safety.{field}"), f, lo, (hi, CLOSED), unit))
+    let num = |field: &str, f: &Option<Field<f64>>, default: f64, lo: Bound, hi: f64, unit: &str| {
+        f.as_ref().map_or(Ok(default), |f| number(ctx, &format!("safety.{field}"), f, lo, Bound::Closed(hi), unit))
     };
     let int = |field: &str, f: &Option<Field<i64>>, default: i64, hi: i64| {
         f.as_ref().map_or(Ok(default), |f| integer(ctx, &format!("safety.{field}"), f, 1, hi, ""))
@@ -430,7 +435,7 @@ fn validate_safety(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<
             "max_velocity_rad_s",
             &s.max_velocity_rad_s,
             20.0,
-            (0.0, OPEN),
+            Bound::Open(0.0),
             spec.v_max_rad_s,
             "rad/s",
         )?,
@@ -438,24 +443,24 @@ fn validate_safety(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<
             "max_position_rad",
             &s.max_position_rad,
             4.0 * std::f64::consts::PI,
-            (0.0, OPEN),
+            Bound::Open(0.0),
             1000.0,
             "rad",
         )?,
         max_missed_replies: int("max_missed_replies", &s.max_missed_replies, 5, 1000)? as u32,
-        reply_timeout_s: num("reply_timeout_ms", &s.reply_timeout_ms, 2.0, (0.1, CLOSED), 1000.0, "ms")? / 1000.0,
+        reply_timeout_s: num("reply_timeout_ms", &s.reply_timeout_ms, 2.0, Bound::Closed(0.1), 1000.0, "ms")? / 1000.0,
         max_overruns: int("max_overruns", &s.max_overruns, 20, 100_000)? as u32,
-        stop_damping_kd: num("stop_damping_kd", &s.stop_damping_kd, 0.5, (0.0, CLOSED), spec.kd_max, "N·m·s/rad")?,
-        stop_damping_s: num("stop_damping_s", &s.stop_damping_s, 1.0, (0.0, CLOSED), 10.0, "s")?,
+        stop_damping_kd: num("stop_damping_kd", &s.stop_damping_kd, 0.5, Bound::Closed(0.0), spec.kd_max, "N·m·s/rad")?,
+        stop_damping_s: num("stop_damping_s", &s.stop_damping_s, 1.0, Bound::Closed(0.0), 10.0, "s")?,
         rms_torque_limit_nm: num(
             "rms_torque_limit_nm",
             &s.rms_torque_limit_nm,
             spec.rated_torque_nm.unwrap_or(spec.peak_torque_nm),
-            (0.0, OPEN),
+            Bound::Open(0.0),
             spec.rated_torque_nm.unwrap_or(spec.peak_torque_nm),
             "N·m",
         )?,
-        rms_window_s: num("rms_window_s", &s.rms_window_s, 30.0, (0.1, CLOSED), 3600.0, "s")?,
+        rms_window_s: num("rms_window_s", &s.rms_window_s, 30.0, Bound::Closed(0.1), 3600.0, "s")?,
     })
 }
 
@@ -466,7 +471,8 @@ fn validate_sim(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<SimMotorConfig, Confi
         Some(f) => f.get_ref().parse().map_err(|e: String| invalid(ctx, "sim.integrator", f, e))?,
     };
     let state = |field: &str, f: &Option<Field<f64>>, hi: f64, unit: &str| {
-        f.as_ref().map_or(Ok(0.0), |f| number(ctx, &format!("sim.{field}"), f, (-hi, CLOSED), (hi, CLOSED), unit))
+        f.as_ref()
+            .map_or(Ok(0.0), |f| number(ctx, &format!("sim.{field}"), f, Bound::Closed(-hi), Bound::Closed(hi), unit))
     };
     Ok(SimMotorConfig {
         integrator,

@@ -49,6 +49,21 @@ pub struct IlqrMpcSettings {
 }
 
 impl IlqrMpcSettings {
+    /// The iLQR keys of these settings (the defaults of a preset's `[ilqr]` table).
+    pub fn ilqr_values(&self) -> crate::planners::ilqr_keys::IlqrValues {
+        crate::planners::ilqr_keys::IlqrValues {
+            n: self.n,
+            max_iter: self.max_iter,
+            break_cost_redu: self.break_cost_redu,
+            regu_init: self.regu_init,
+            line_search: self.line_search,
+            derivatives: self.derivatives,
+            n_x: self.n_x,
+            scheme: self.scheme,
+            weights: self.weights,
+        }
+    }
+
     /// The reference benchmark's MPC: dt 0.02, N 50, 1 iteration, break 0.1, sCu 30, sCp 10,
     /// sCv 1, sCen 1, fCp 10, fCv 1, fCen 80, RK4, n_x 2, reference derivatives, full steps.
     pub fn reference_benchmark() -> Self {

@@ -7,6 +7,7 @@ use super::lqr::LqrWeights;
 use super::pid::PidGains;
 use super::playback::Playback;
 use super::tvlqr::TvlqrWeights;
+use crate::config::check::Bound;
 use crate::config::check::{Locator, invalid, number, required};
 use crate::config::raw::Field;
 use crate::config::{ConfigError, SourceText};
@@ -220,7 +221,7 @@ impl Preset {
         let base = path.parent().unwrap_or(Path::new("."));
         let spec = build_spec(&loc, &raw, kind, base)?;
         let torque_limit_nm = match &raw.torque_limit_nm {
-            Some(f) => Some(number(&loc, "torque_limit_nm", f, (0.0, true), (f64::MAX, false), "N·m")?),
+            Some(f) => Some(number(&loc, "torque_limit_nm", f, Bound::Open(0.0), Bound::Unbounded, "N·m")?),
             None => None,
         };
         Ok(Preset {
@@ -308,7 +309,7 @@ fn build_spec(loc: &Loc<'_>, raw: &RawPreset, kind: Kind, base: &Path) -> Result
 }
 
 fn gain(loc: &Loc<'_>, field: &str, f: &Option<Field<f64>>, default: f64) -> Result<f64, ConfigError> {
-    f.as_ref().map_or(Ok(default), |f| number(loc, field, f, (0.0, false), (1e6, false), ""))
+    f.as_ref().map_or(Ok(default), |f| number(loc, field, f, Bound::Closed(0.0), Bound::Closed(1e6), ""))
 }
 
 fn diag(loc: &Loc<'_>, field: &str, f: &Field<[f64; 2]>) -> Result<[f64; 2], ConfigError> {
@@ -327,8 +328,8 @@ fn diag(loc: &Loc<'_>, field: &str, f: &Field<[f64; 2]>) -> Result<[f64; 2], Con
 
 fn lqr_weights(loc: &Loc<'_>, raw: &RawPreset, q_default: [f64; 2], r_default: f64) -> Result<LqrWeights, ConfigError> {
     let q_diag = raw.q_diag.as_ref().map_or(Ok(q_default), |f| diag(loc, "q_diag", f))?;
-    let r = raw.r.as_ref().map_or(Ok(r_default), |f| number(loc, "r", f, (0.0, true), (1e9, false), ""))?;
-    let rho = raw.rho.as_ref().map(|f| number(loc, "rho", f, (0.0, true), (f64::MAX, false), "")).transpose()?;
+    let r = raw.r.as_ref().map_or(Ok(r_default), |f| number(loc, "r", f, Bound::Open(0.0), Bound::Closed(1e9), ""))?;
+    let rho = raw.rho.as_ref().map(|f| number(loc, "rho", f, Bound::Open(0.0), Bound::Unbounded, "")).transpose()?;
     Ok(LqrWeights { q_diag, r, rho, clip: raw.clip.as_ref().is_some_and(|c| *c.get_ref()) })
 }
 
@@ -345,8 +346,9 @@ fn condition(loc: &Loc<'_>, section: &str, c: &RawCondition) -> Result<Condition
     let field = format!("{section}.when");
     let when = required(loc, &field, &c.when, "\"near\", \"far\" or \"after\"")?;
     let tol = |name: &str, f: &Option<Field<f64>>, default: f64| {
-        f.as_ref()
-            .map_or(Ok(default), |f| number(loc, &format!("{section}.{name}"), f, (0.0, true), (100.0, false), ""))
+        f.as_ref().map_or(Ok(default), |f| {
+            number(loc, &format!("{section}.{name}"), f, Bound::Open(0.0), Bound::Closed(100.0), "")
+        })
     };
     let state =
         c.state.as_ref().map_or(Ok(State::UPRIGHT), |s| crate::config::check::state(loc, "condition.state", s))?;
@@ -358,7 +360,7 @@ fn condition(loc: &Loc<'_>, section: &str, c: &RawCondition) -> Result<Condition
         "after" => {
             let t = required(loc, &format!("{section}.time_s"), &c.time_s, "s")?;
             Ok(Condition::After {
-                time_s: number(loc, &format!("{section}.time_s"), t, (0.0, false), (1e9, false), "s")?,
+                time_s: number(loc, &format!("{section}.time_s"), t, Bound::Closed(0.0), Bound::Closed(1e9), "s")?,
             })
         }
         _ => Err(invalid(loc, &field, when, "is not a condition (accepted: \"near\", \"far\", \"after\")".into())),

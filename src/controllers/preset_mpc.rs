@@ -3,9 +3,9 @@
 
 use super::ilqr_mpc::IlqrMpcSettings;
 use crate::config::ConfigError;
+use crate::config::check::Bound;
 use crate::config::check::{Locator, integer, number};
 use crate::config::raw::Field;
-use crate::planners::ilqr_keys::IlqrValues;
 use serde::Deserialize;
 
 /// The raw `[ilqr]` table.
@@ -34,19 +34,11 @@ pub struct RawMpc {
 /// Validate the table into settings (the iLQR keys through the planners' one parser).
 pub fn mpc_settings(loc: &dyn Locator, raw: &RawMpc) -> Result<IlqrMpcSettings, ConfigError> {
     let d = IlqrMpcSettings::reference_benchmark();
-    let defaults = IlqrValues {
-        n: d.n,
-        max_iter: d.max_iter,
-        break_cost_redu: d.break_cost_redu,
-        regu_init: d.regu_init,
-        line_search: d.line_search,
-        derivatives: d.derivatives,
-        n_x: d.n_x,
-        scheme: d.scheme,
-        weights: d.weights,
-    };
-    let v = defaults.parse(loc, "ilqr.", &crate::planners::ilqr_keys::ilqr_keys!(raw))?;
-    let dt_s = raw.dt_s.as_ref().map_or(Ok(d.dt_s), |f| number(loc, "ilqr.dt_s", f, (0.0, true), (1.0, false), "s"))?;
+    let v = d.ilqr_values().parse(loc, "ilqr.", &crate::planners::ilqr_keys::ilqr_keys!(raw))?;
+    let dt_s = raw
+        .dt_s
+        .as_ref()
+        .map_or(Ok(d.dt_s), |f| number(loc, "ilqr.dt_s", f, Bound::Open(0.0), Bound::Closed(1.0), "s"))?;
     let warmup_iter = raw
         .warmup_iter
         .as_ref()

@@ -6,6 +6,7 @@
 use super::cost::CostWeights;
 use super::ilqr::Derivatives;
 use crate::config::ConfigError;
+use crate::config::check::Bound;
 use crate::config::check::{Locator, integer, invalid, number};
 use crate::config::raw::Field;
 use crate::plant::Scheme;
@@ -60,6 +61,23 @@ pub struct IlqrValues {
 }
 
 impl IlqrValues {
+    /// The defaults of an `ilqr` planner preset: [`super::ilqr::IlqrSettings::default`], two
+    /// states, RK4, all weights 0.
+    pub fn planner_default() -> Self {
+        let d = super::ilqr::IlqrSettings::default();
+        Self {
+            n: d.n,
+            max_iter: d.max_iter,
+            break_cost_redu: d.break_cost_redu,
+            regu_init: d.regu_init,
+            line_search: d.line_search,
+            derivatives: d.derivatives,
+            n_x: 2,
+            scheme: Scheme::Rk4,
+            weights: CostWeights { s_cu: 0.0, s_cp: 0.0, s_cv: 0.0, s_cen: 0.0, f_cp: 0.0, f_cv: 0.0, f_cen: 0.0 },
+        }
+    }
+
     /// Validate `k` (field names prefixed with `prefix`, e.g. `"ilqr."`), each absent key
     /// taking its value from `self`.
     pub fn parse(&self, loc: &dyn Locator, prefix: &str, k: &IlqrKeys<'_>) -> Result<Self, ConfigError> {
@@ -68,7 +86,7 @@ impl IlqrValues {
             f.as_ref().map_or(Ok(default), |f| integer(loc, &name(n), f, lo, hi, "").map(|v| v as usize))
         };
         let real = |n: &str, f: &Option<Field<f64>>, default: f64, lo: f64, hi: f64| {
-            f.as_ref().map_or(Ok(default), |f| number(loc, &name(n), f, (lo, false), (hi, false), ""))
+            f.as_ref().map_or(Ok(default), |f| number(loc, &name(n), f, Bound::Closed(lo), Bound::Closed(hi), ""))
         };
         let derivatives = match k.derivatives {
             None => self.derivatives,

@@ -179,7 +179,11 @@ pub(crate) fn check_range(field: &'static str, v: f64, lo: f64, hi: f64) -> Resu
             value: v.to_string(),
             reason: format!(
                 "is out of range (accepted: {})",
-                crate::config::check::range_text((lo, false), (hi, false), "")
+                crate::config::check::range_text(
+                    crate::config::check::Bound::Closed(lo),
+                    crate::config::check::Bound::Closed(hi),
+                    ""
+                )
             ),
         })
     }

@@ -10,6 +10,7 @@ use super::fddp::{FddpPlanner, FddpSettings};
 use super::ilqr::{IlqrPlanner, IlqrSettings};
 use super::ilqr_keys::{IlqrValues, WEIGHT_MAX};
 use super::{PlanProblem, Planner};
+use crate::config::check::Bound;
 use crate::config::check::{Locator, integer, invalid, number, required};
 use crate::config::raw::Field;
 use crate::config::{ConfigError, Override, SourceText};
@@ -218,13 +219,10 @@ impl PlanPreset {
         }
         let state = |field: &'static str, f: &Option<Field<[f64; 2]>>, default: State| match f {
             None => Ok(default),
-            Some(f) if f.get_ref().iter().all(|v| v.is_finite() && v.abs() <= 100.0) => {
-                Ok(State::new(f.get_ref()[0], f.get_ref()[1]))
-            }
-            Some(f) => Err(invalid(&loc, field, f, "must be [θ, θ̇] with finite |values| ≤ 100 (rad, rad/s)".into())),
+            Some(f) => crate::config::check::state(&loc, field, f),
         };
         let torque_limit_nm =
-            raw.torque_limit_nm.as_ref().map(|f| num(&loc, "torque_limit_nm", f, 0.0, true, 1e3)).transpose()?;
+            raw.torque_limit_nm.as_ref().map(|f| num(&loc, "torque_limit_nm", f, Bound::Open(0.0), 1e3)).transpose()?;
         let spec = match kind {
             PlanKind::Ilqr => ilqr_spec(&loc, &raw)?,
             PlanKind::Dircol => PlanSpec::Dircol(dircol_spec(&loc, &raw)?),
@@ -266,16 +264,16 @@ impl PlanPreset {
     }
 }
 
-fn num(loc: &Loc<'_>, field: &str, f: &Field<f64>, lo: f64, lo_open: bool, hi: f64) -> Result<f64, ConfigError> {
-    number(loc, field, f, (lo, lo_open), (hi, false), "")
+fn num(loc: &Loc<'_>, field: &str, f: &Field<f64>, lo: Bound, hi: f64) -> Result<f64, ConfigError> {
+    number(loc, field, f, lo, Bound::Closed(hi), "")
 }
 
 fn opt(loc: &Loc<'_>, field: &str, f: &Option<Field<f64>>, default: f64, lo: f64, hi: f64) -> Result<f64, ConfigError> {
-    f.as_ref().map_or(Ok(default), |f| num(loc, field, f, lo, false, hi))
+    f.as_ref().map_or(Ok(default), |f| num(loc, field, f, Bound::Closed(lo), hi))
 }
 
 fn opt_pos(loc: &Loc<'_>, field: &str, f: &Option<Field<f64>>, default: f64, hi: f64) -> Result<f64, ConfigError> {
-    f.as_ref().map_or(Ok(default), |f| num(loc, field, f, 0.0, true, hi))
+    f.as_ref().map_or(Ok(default), |f| num(loc, field, f, Bound::Open(0.0), hi))
 }
 
 fn count(
@@ -295,18 +293,7 @@ fn scheme(loc: &Loc<'_>, f: &Option<Field<String>>, default: Scheme) -> Result<S
 
 fn ilqr_spec(loc: &Loc<'_>, raw: &RawPlan) -> Result<PlanSpec, ConfigError> {
     let d = IlqrSettings::default();
-    let defaults = IlqrValues {
-        n: d.n,
-        max_iter: d.max_iter,
-        break_cost_redu: d.break_cost_redu,
-        regu_init: d.regu_init,
-        line_search: d.line_search,
-        derivatives: d.derivatives,
-        n_x: 2,
-        scheme: Scheme::Rk4,
-        weights: CostWeights { s_cu: 0.0, s_cp: 0.0, s_cv: 0.0, s_cen: 0.0, f_cp: 0.0, f_cv: 0.0, f_cen: 0.0 },
-    };
-    let v = defaults.parse(loc, "", &crate::planners::ilqr_keys::ilqr_keys!(raw))?;
+    let v = IlqrValues::planner_default().parse(loc, "", &crate::planners::ilqr_keys::ilqr_keys!(raw))?;
     let settings = IlqrSettings {
         n: v.n,
         max_iter: v.max_iter,
@@ -316,7 +303,7 @@ fn ilqr_spec(loc: &Loc<'_>, raw: &RawPlan) -> Result<PlanSpec, ConfigError> {
         derivatives: v.derivatives,
         init_torque_nm: opt(loc, "init_torque_nm", &raw.init_torque_nm, d.init_torque_nm, -1e3, 1e3)?,
     };
-    let dt_s = num(loc, "dt_s", required(loc, "dt_s", &raw.dt_s, "the step in s, e.g. 0.01")?, 0.0, true, 1.0)?;
+    let dt_s = num(loc, "dt_s", required(loc, "dt_s", &raw.dt_s, "the step in s, e.g. 0.01")?, Bound::Open(0.0), 1.0)?;
     Ok(PlanSpec::Ilqr { n_x: v.n_x, scheme: v.scheme, dt_s, weights: v.weights, settings })
 }
 

@@ -3,6 +3,7 @@
 
 use super::scenario::{Asserts, SESSION_STATES, StateCondition, Step};
 use super::scenario_raw::{RawAsserts, RawCondition, RawStep, RawStepTable};
+use crate::config::check::Bound;
 use crate::config::check::{Locator, invalid, number};
 use crate::config::raw::Field;
 use crate::config::{ConfigError, SourceText};
@@ -63,18 +64,25 @@ pub(super) fn table_step(
         });
     }
     if let Some(s) = &t.run_for {
-        return Ok(Step::RunFor(number(loc, &format!("{field}.run_for"), s, (0.0, false), (86_400.0, false), "s")?));
+        return Ok(Step::RunFor(number(
+            loc,
+            &format!("{field}.run_for"),
+            s,
+            Bound::Closed(0.0),
+            Bound::Closed(86_400.0),
+            "s",
+        )?));
     }
     if let Some(u) = &t.until {
         let name = format!("{field}.until");
         let c = u.get_ref();
         let cond = condition(loc, &name, u)?;
-        let hold_s = c
-            .hold_s
-            .as_ref()
-            .map_or(Ok(0.0), |h| number(loc, &format!("{name}.hold_s"), h, (0.0, false), (86_400.0, false), "s"))?;
+        let hold_s = c.hold_s.as_ref().map_or(Ok(0.0), |h| {
+            number(loc, &format!("{name}.hold_s"), h, Bound::Closed(0.0), Bound::Closed(86_400.0), "s")
+        })?;
         let timeout = req(loc, &format!("{name}.timeout_s"), u, &c.timeout_s)?;
-        let timeout_s = number(loc, &format!("{name}.timeout_s"), timeout, (0.0, true), (86_400.0, false), "s")?;
+        let timeout_s =
+            number(loc, &format!("{name}.timeout_s"), timeout, Bound::Open(0.0), Bound::Closed(86_400.0), "s")?;
         reject(loc, &name, &c.time_s, "time_s", "hold_s, timeout_s")?;
         return Ok(Step::Until { cond, hold_s, timeout_s });
     }
@@ -83,8 +91,15 @@ pub(super) fn table_step(
         let tq = req(loc, &format!("{name}.torque_nm"), p, &p.get_ref().torque_nm)?;
         let du = req(loc, &format!("{name}.duration_s"), p, &p.get_ref().duration_s)?;
         return Ok(Step::Perturb {
-            torque_nm: number(loc, &format!("{name}.torque_nm"), tq, (-100.0, false), (100.0, false), "N·m")?,
-            duration_s: number(loc, &format!("{name}.duration_s"), du, (0.0, true), (60.0, false), "s")?,
+            torque_nm: number(
+                loc,
+                &format!("{name}.torque_nm"),
+                tq,
+                Bound::Closed(-100.0),
+                Bound::Closed(100.0),
+                "N·m",
+            )?,
+            duration_s: number(loc, &format!("{name}.duration_s"), du, Bound::Open(0.0), Bound::Closed(60.0), "s")?,
         });
     }
     match &t.switch {
@@ -139,7 +154,9 @@ pub(super) fn reject<T>(
 pub(super) fn condition(loc: &Loc<'_>, name: &str, f: &Field<RawCondition>) -> Result<StateCondition, ConfigError> {
     let c = f.get_ref();
     let tol = |key: &str, v: &Option<Field<f64>>| {
-        v.as_ref().map(|v| number(loc, &format!("{name}.{key}"), v, (0.0, true), (100.0, false), "")).transpose()
+        v.as_ref()
+            .map(|v| number(loc, &format!("{name}.{key}"), v, Bound::Open(0.0), Bound::Closed(100.0), ""))
+            .transpose()
     };
     let session = match &c.session {
         Some(s) if !SESSION_STATES.contains(&s.get_ref().as_str()) => {
@@ -198,7 +215,7 @@ pub(super) fn asserts(loc: &Loc<'_>, a: Option<&RawAsserts>) -> Result<Asserts, 
     let upright_by = match &a.upright_by {
         Some(u) => {
             let t = req(loc, "assert.upright_by.time_s", u, &u.get_ref().time_s)?;
-            let time_s = number(loc, "assert.upright_by.time_s", t, (0.0, false), (86_400.0, false), "s")?;
+            let time_s = number(loc, "assert.upright_by.time_s", t, Bound::Closed(0.0), Bound::Closed(86_400.0), "s")?;
             reject(loc, "assert.upright_by", &u.get_ref().timeout_s, "timeout_s", "time_s")?;
             Some((time_s, condition(loc, "assert.upright_by", u)?))
         }
@@ -208,7 +225,7 @@ pub(super) fn asserts(loc: &Loc<'_>, a: Option<&RawAsserts>) -> Result<Asserts, 
         max_abs_torque_nm: a
             .max_abs_torque_nm
             .as_ref()
-            .map(|f| number(loc, "assert.max_abs_torque_nm", f, (0.0, false), (1000.0, false), "N·m"))
+            .map(|f| number(loc, "assert.max_abs_torque_nm", f, Bound::Closed(0.0), Bound::Closed(1000.0), "N·m"))
             .transpose()?,
         upright_by,
         no_trips,

@@ -3,6 +3,7 @@
 use super::scenario::{Asserts, Mode, ProfileRef, Scenario};
 use super::scenario_check::{Loc, asserts, relative, state, step};
 use super::scenario_raw::RawScenario;
+use crate::config::check::Bound;
 use crate::config::check::{invalid, number, text};
 use crate::config::raw::Field;
 use crate::config::{ConfigError, Override, SourceText};
@@ -37,10 +38,9 @@ impl Scenario {
             controller,
             x0: raw.x0.as_ref().map(|f| state(&loc, "x0", f)).transpose()?,
             mode: mode(&loc, raw.mode.as_ref())?,
-            max_duration_s: raw
-                .max_duration_s
-                .as_ref()
-                .map_or(Ok(600.0), |f| number(&loc, "max_duration_s", f, (0.0, true), (86_400.0, false), "s"))?,
+            max_duration_s: raw.max_duration_s.as_ref().map_or(Ok(600.0), |f| {
+                number(&loc, "max_duration_s", f, Bound::Open(0.0), Bound::Closed(86_400.0), "s")
+            })?,
             steps,
             asserts: asserts(&loc, raw.asserts.as_ref())?,
         };
