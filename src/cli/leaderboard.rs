@@ -1,8 +1,11 @@
 //! `pendulum leaderboard [PRESET...]`: the reference's simulation and robustness leaderboards.
 //!
-//! Definitions: [`crate::analysis::leaderboard`]. Default presets: every shipped preset. Default
-//! plant: the built-in sim profile with the leaderboard's `sim_parameters.py` changes
-//! (F_c 0.093 N·m, τmax 2.0 N·m); `--profile` replaces it, `--set` adjusts either.
+//! Definitions: [`crate::analysis::leaderboard`]. Default presets: the reference leaderboard's
+//! entries as shipped presets (`controllers/leaderboard-*.toml`, each with its entry's own
+//! controller torque limit), so the table can be set beside the reference's; `--all` ranks
+//! every shipped preset. Default plant: the built-in sim profile with the leaderboard's
+//! `sim_parameters.py` changes (F_c 0.093 N·m, τmax 2.0 N·m); `--profile` replaces it, `--set`
+//! adjusts either.
 //! Writes `simulation_leaderboard.{md,csv}`, `robustness_leaderboard.{md,csv}` and each run as
 //! `data/<preset>/sim_swingup.csv` under `--out-dir`, and prints the Markdown tables.
 
@@ -29,9 +32,12 @@ pub const LEADERBOARD_OVERRIDES: [&str; 2] = ["pendulum.coulomb_nm=0.093", "pend
 /// Arguments of `pendulum leaderboard`.
 #[derive(Debug, Clone, Args)]
 pub struct LeaderboardArgs {
-    /// Presets to rank (default: every shipped preset).
+    /// Presets to rank (default: the reference leaderboard's entries, leaderboard-*).
     #[arg(value_name = "PRESET")]
     pub presets: Vec<String>,
+    /// Rank every shipped preset instead of the reference leaderboard's entries.
+    #[arg(long, conflicts_with = "presets")]
+    pub all: bool,
     /// Profile and overrides (default: built-in sim profile with F_c 0.093, τmax 2.0).
     #[command(flatten)]
     pub profile: ProfileArgs,
@@ -62,11 +68,15 @@ fn load_profile(a: &ProfileArgs) -> Result<Profile, CliError> {
     Profile::load_or_builtin(a.profile.as_deref(), &overrides).map_err(CliError::input)
 }
 
-fn preset_names(given: &[String]) -> Vec<String> {
+/// The prefix of the presets that reproduce the reference leaderboard's entries.
+pub const LEADERBOARD_PREFIX: &str = "leaderboard-";
+
+fn preset_names(given: &[String], all: bool) -> Vec<String> {
     if !given.is_empty() {
         return given.to_vec();
     }
-    list_presets().iter().filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned())).collect()
+    let names = list_presets().into_iter().filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()));
+    names.filter(|n| all || n.starts_with(LEADERBOARD_PREFIX)).collect()
 }
 
 fn description(name: &str) -> String {
@@ -79,7 +89,7 @@ fn description(name: &str) -> String {
 /// Run `pendulum leaderboard`.
 pub fn run(a: &LeaderboardArgs) -> Result<ExitCode, CliError> {
     let profile = load_profile(&a.profile)?;
-    let names = preset_names(&a.presets);
+    let names = preset_names(&a.presets, a.all);
     let factories = names.iter().map(|n| preset_factory(n, &profile)).collect::<Result<Vec<_>, _>>()?;
     let cfg = BenchConfig {
         iterations: a.iterations as usize,

@@ -225,3 +225,16 @@ fn leaderboard_writes_markdown_and_csv() {
     assert_eq!(csv.lines().count(), 3);
     assert!(dir.path().join("data/none/sim_swingup.csv").is_file());
 }
+
+/// The reference leaderboard's energy shaping + LQR entry (controller limited to 1.0 N·m) on
+/// its plant (F_c 0.093, τmax 2.0, dt 0.01, 10 s, RK4) gives the reference's own row.
+#[test]
+fn the_leaderboard_entry_reproduces_the_reference_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let o = pendulum(&["leaderboard", "--iterations", "1", "--out-dir", out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = std::fs::read_to_string(dir.path().join("simulation_leaderboard.md")).unwrap();
+    let row = md.lines().find(|l| l.starts_with("| leaderboard-energy-shaping-lqr ")).expect("the entry is a default");
+    assert!(row.ends_with("| 1/1 | 5.18 | 13.44 | 1.00 | 4.76 | 4.09 | 0.062 | 65.11 | 0.666 |"), "{row}");
+}
