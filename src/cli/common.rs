@@ -76,6 +76,25 @@ pub fn parse_seconds(s: &str) -> Result<f64, String> {
     }
 }
 
+/// On a terminal, ask the operator to confirm driving the real motor of `profile` (anything
+/// but `yes` refuses); off a terminal, `--hardware` alone is the confirmation.
+pub fn confirm_hardware(profile: &crate::config::Profile) -> Result<(), CliError> {
+    use std::io::{BufRead, IsTerminal, Write};
+    if !(std::io::stdin().is_terminal() && std::io::stderr().is_terminal()) {
+        return Ok(());
+    }
+    let mut err = std::io::stderr();
+    let _ = write!(
+        err,
+        "About to drive the REAL motor ({} id {} on {}, profile '{}'). Clear the swing radius. Type yes to continue: ",
+        profile.motor.model, profile.motor.can_id, profile.motor.interface, profile.name
+    );
+    let _ = err.flush();
+    let mut line = String::new();
+    let _ = std::io::stdin().lock().read_line(&mut line);
+    if line.trim() == "yes" { Ok(()) } else { Err(CliError::Input("not confirmed: nothing was armed".into())) }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -14,7 +14,7 @@ use super::console_plan::{self, PlanMsg};
 use super::paths::write_json_atomic;
 use crate::app::keys::{KeyMap, is_estop};
 use crate::app::{Action, AppEvent, AppState, Mode, PresetEntry, ProfileSummary, update};
-use crate::config::{MotorBackend, Profile};
+use crate::config::Profile;
 use crate::controllers::build::{build_controller, list_presets};
 use crate::controllers::preset::Preset;
 use crate::runtime::{Command, EStopLatch, SessionBuilder, SessionConfig, SessionHandle};
@@ -39,9 +39,13 @@ pub struct ConsoleArgs {
     /// Profile and overrides.
     #[command(flatten)]
     pub profile: ProfileArgs,
-    /// Drive the profile's real motor over CAN (default: the simulated motor).
+    /// Drive the real motor of a profile whose backend is "can" (arming asks for a
+    /// confirmation). Without it (or `--sim`) such a profile is refused.
     #[arg(long)]
     pub hardware: bool,
+    /// Use the simulated motor even if the profile's backend is "can".
+    #[arg(long)]
+    pub sim: bool,
     /// The controller loaded at start (default: energy-shaping-lqr).
     #[arg(long)]
     pub controller: Option<String>,
@@ -94,7 +98,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
         .record(&a.rec)
         .check()?;
     let profile = a.profile.load()?;
-    let mode = mode_of(&profile, a.hardware)?;
+    let mode = mode_of(&profile, a.hardware, a.sim)?;
     let keys = match &a.keys {
         Some(p) => KeyMap::load(p).map_err(CliError::Input)?,
         None => KeyMap::default(),
@@ -126,14 +130,11 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     finish(handle, exit, a, recorder)
 }
 
-fn mode_of(profile: &Profile, hardware: bool) -> Result<Mode, CliError> {
-    match (hardware, profile.motor.backend) {
-        (true, MotorBackend::Can) => Ok(Mode::Hardware),
-        (true, MotorBackend::Sim) => Err(CliError::Input(format!(
-            "--hardware needs a profile with 'motor.backend' = \"can\"; '{}' has \"sim\" (accepted: a can profile, or no --hardware)",
-            profile.name
-        ))),
-        (false, _) => Ok(Mode::Sim),
+/// The console asks for its confirmation when arming on hardware (in the UI).
+fn mode_of(profile: &Profile, hardware: bool, sim: bool) -> Result<Mode, CliError> {
+    match crate::session::drives_hardware(profile, hardware, sim).map_err(CliError::Input)? {
+        true => Ok(Mode::Hardware),
+        false => Ok(Mode::Sim),
     }
 }
 

@@ -48,6 +48,10 @@ pub struct RunArgs {
     /// Initial state THETA,OMEGA of the simulated pendulum (default: the profile's sim.theta0_rad, sim.omega0_rad_s).
     #[arg(long, value_parser = parse_state, allow_hyphen_values = true)]
     pub x0: Option<State>,
+    /// Drive the real motor of a profile whose backend is "can" (asks for a confirmation on
+    /// a terminal). Without it such a profile is refused.
+    #[arg(long)]
+    pub hardware: bool,
     /// Use the simulated motor even if the profile's backend is "can".
     #[arg(long)]
     pub sim: bool,
@@ -73,11 +77,14 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     let profile = a.profile.load()?;
     let (controller, _) = build_controller(&a.controller, &profile).map_err(CliError::input)?;
     let x0 = a.x0.unwrap_or(profile.sim.x0);
-    let on_hardware = profile.motor.backend == MotorBackend::Can && !a.sim;
+    let on_hardware = session::drives_hardware(&profile, a.hardware, a.sim).map_err(CliError::Input)?;
     if on_hardware && (a.fast || a.x0.is_some()) {
         return Err(CliError::Input(
             "--fast and --x0 need the simulated motor (the profile's backend is \"can\"; add --sim)".into(),
         ));
+    }
+    if on_hardware {
+        super::common::confirm_hardware(&profile)?;
     }
     let opened = crate::session::open_motor(&profile, on_hardware, Some(x0)).map_err(CliError::failed)?;
     let signal = Arc::new(AtomicUsize::new(0));
@@ -219,7 +226,7 @@ fn summary_json(
         "profile": profile.name,
         "profile_hash": profile.hash(),
         "controller": a.controller,
-        "backend": if profile.motor.backend == MotorBackend::Can && !a.sim { "can" } else { "sim" },
+        "backend": if profile.motor.backend == MotorBackend::Can && a.hardware && !a.sim { "can" } else { "sim" },
         "rate_hz": profile.loop_.rate_hz,
         "duration_s": a.duration,
         "fast": a.fast,

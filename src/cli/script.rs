@@ -29,6 +29,10 @@ pub struct ScriptArgs {
     /// Write JUnit XML (one test case per check).
     #[arg(long, value_name = "FILE.xml")]
     pub junit: Option<PathBuf>,
+    /// Drive the real motor of a profile whose backend is "can" (asks for a confirmation on
+    /// a terminal). Without it such a profile is refused.
+    #[arg(long)]
+    pub hardware: bool,
     /// Use the simulated motor even if the profile's backend is "can".
     #[arg(long)]
     pub sim: bool,
@@ -42,7 +46,16 @@ pub fn run(a: &ScriptArgs) -> Result<ExitCode, CliError> {
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
         signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
     }
-    let opts = ScriptOptions { recorder: a.rec.sinks(Some(sc.max_duration_s)), sim: a.sim, signal: Some(signal) };
+    let profile = crate::script::load_profile(&sc).map_err(|e| CliError::Input(e.to_string()))?;
+    if crate::session::drives_hardware(&profile, a.hardware, a.sim).map_err(CliError::Input)? {
+        super::common::confirm_hardware(&profile)?;
+    }
+    let opts = ScriptOptions {
+        recorder: a.rec.sinks(Some(sc.max_duration_s)),
+        hardware: a.hardware,
+        sim: a.sim,
+        signal: Some(signal),
+    };
     let out = run_scenario(&sc, &opts).map_err(|e| match e {
         ScriptError::Input(m) => CliError::Input(m),
         ScriptError::Failed(m) => CliError::Failed(m),

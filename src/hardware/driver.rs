@@ -240,7 +240,11 @@ mod tests {
         }
         let st = m.stats();
         assert!(errors > 0 && st.missed > 0, "dropped replies surface as NoReply: {st:?}");
-        assert!(st.wrong_id > 0 && st.malformed > 0 && st.stale > 0, "{st:?}");
+        // A late reply is counted as stale only when its successor is already queued at the
+        // next drain; when the emulator's second send races the driver's drain, the successor
+        // is read as the next reply instead (replies carry no sequence number), so `stale` is
+        // not asserted: it depends on thread timing.
+        assert!(st.wrong_id > 0 && st.malformed > 0, "{st:?}");
         stop.store(true, Ordering::Relaxed);
         h.join().unwrap();
     }

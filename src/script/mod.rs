@@ -19,7 +19,7 @@ mod steps;
 
 pub use checks::{Check, Tracker};
 
-use crate::config::{MotorBackend, Profile};
+use crate::config::Profile;
 use crate::controllers::{Controller, build_controller};
 use crate::record::{Recorder, RecorderConfig, RecorderSummary, RecordingMeta};
 use crate::runtime::{Credits, credit_clock};
@@ -51,6 +51,9 @@ pub struct ScriptOptions {
     pub recorder: RecorderConfig,
     /// Use the simulated motor even if the profile's backend is `can`.
     pub sim: bool,
+    /// Drive the real motor of a "can" profile (`--hardware`; without it such a profile is
+    /// refused).
+    pub hardware: bool,
     /// Stop on these signals (shared with the caller's handler); `None`: no signal handling.
     pub signal: Option<Arc<AtomicUsize>>,
 }
@@ -113,7 +116,7 @@ fn prepare(sc: &Scenario, opts: &ScriptOptions) -> Result<Prepared, ScriptError>
             switches.push(build_controller(name, &profile).map_err(|e| at(&e))?.0);
         }
     }
-    let on_hardware = profile.motor.backend == MotorBackend::Can && !opts.sim;
+    let on_hardware = crate::session::drives_hardware(&profile, opts.hardware, opts.sim).map_err(|e| at(&e))?;
     let perturbs = sc.steps.iter().any(|s| matches!(s, Step::Perturb { .. }));
     if on_hardware && (sc.x0.is_some() || perturbs || sc.mode == Some(Mode::Fast)) {
         return Err(at(

@@ -464,12 +464,28 @@ fn cli_run_fast_clean_and_faulted() {
 #[test]
 fn cli_run_on_a_can_profile_needs_the_bus_or_sim() {
     let profile = repo("profiles/dfki-bench.toml");
-    let o = pendulum(&["run", "--fast", "--duration", "0.1", "--profile", profile.to_str().unwrap()]);
+    // A can profile without --hardware is refused, naming the flag (hardware is never a default).
+    let o = pendulum(&["run", "--duration", "0.1", "--profile", profile.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("add --hardware") && err.contains("--sim"), "{err}");
+    let dir = tempfile::tempdir().unwrap();
+    let sc = dir.path().join("s.toml");
+    let body = format!(
+        "profile = {:?}\ncontroller = \"lqr\"\nsteps = [\"arm\", {{ run_for = 0.1 }}]\n[assert]\nno_trips = true\n",
+        profile.to_str().unwrap()
+    );
+    std::fs::write(&sc, body).unwrap();
+    let o = pendulum(&["script", sc.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("add --hardware"));
+    let o = pendulum(&["run", "--fast", "--hardware", "--duration", "0.1", "--profile", profile.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("need the simulated motor"));
     // a CAN interface that does not exist: a clear failure naming it, nothing armed
     let o = pendulum(&[
         "run",
+        "--hardware",
         "--duration",
         "0.1",
         "--profile",

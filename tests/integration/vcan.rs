@@ -130,7 +130,8 @@ fn inside_vm_faults_surface_over_socketcan() {
 
 /// The sim profile on the CAN backend; timing budgets widened because the VM's CPU is
 /// emulated (this checks the SocketCAN path, not real-time performance).
-const CAN_PROFILE: [&str; 14] = [
+const CAN_PROFILE: [&str; 15] = [
+    "--hardware",
     "--set",
     "motor.backend=can",
     "--set",
