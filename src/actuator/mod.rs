@@ -15,5 +15,5 @@ pub mod spec;
 pub use bound::{BoundError, TorqueEnvelope};
 pub use clamp::{CommandGains, NonFinite, command_from_output};
 pub use command::MotorCommand;
-pub use motor::{BusError, HwError, Motor, MotorState};
+pub use motor::{BusError, HwError, LinkStats, Motor, MotorState};
 pub use spec::{MotorSpec, ReplyId, SpecError};

@@ -78,6 +78,21 @@ pub enum HwError {
     NotEnabled,
 }
 
+/// Counters of the link to a motor over a bus (all zero for a motor without one).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct LinkStats {
+    /// Completed exchanges.
+    pub exchanges: u64,
+    /// Exchanges without a valid reply in time.
+    pub missed: u64,
+    /// Stale frames drained before a send (late replies).
+    pub stale: u64,
+    /// Replies of another motor id.
+    pub wrong_id: u64,
+    /// Frames that did not decode (bad length).
+    pub malformed: u64,
+}
+
 /// A motor backend: the simulated pendulum or the real motor.
 pub trait Motor: Send {
     /// Enter motor mode (the firmware starts applying commands).
@@ -86,6 +101,10 @@ pub trait Motor: Send {
     fn exchange(&mut self, cmd: &MotorCommand) -> Result<MotorState, HwError>;
     /// Leave motor mode. Idempotent and safe to call from any state.
     fn disable(&mut self) -> Result<(), HwError>;
+    /// The link's counters so far (a copy; cheap enough for every tick).
+    fn link_stats(&self) -> LinkStats {
+        LinkStats::default()
+    }
 }
 
 impl<M: Motor + ?Sized> Motor for Box<M> {
@@ -97,5 +116,8 @@ impl<M: Motor + ?Sized> Motor for Box<M> {
     }
     fn disable(&mut self) -> Result<(), HwError> {
         (**self).disable()
+    }
+    fn link_stats(&self) -> LinkStats {
+        (**self).link_stats()
     }
 }

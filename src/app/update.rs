@@ -10,6 +10,9 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 /// Inputs of the update.
 #[derive(Debug, Clone)]
+// Events are built and consumed at once (≤ 30 ticks a second); boxing the large Tick would add
+// an allocation per frame for nothing.
+#[allow(clippy::large_enum_variant)]
 pub enum AppEvent {
     /// A key press.
     Key(KeyEvent),

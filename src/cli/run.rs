@@ -246,6 +246,7 @@ fn summary_json(
         "recording": rec,
         "recording_failed": !rec.errors.is_empty(),
         "loop": s,
+        "link": r.last.link,
     })
 }
 

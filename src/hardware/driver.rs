@@ -19,25 +19,8 @@ use super::multiturn::MultiTurn;
 use super::protocol::{ENTER_MOTOR_MODE, EXIT_MOTOR_MODE, SET_ZERO, ZERO_COMMAND, encode_command_bounded};
 use super::reply::{MotorReply, decode_reply};
 use super::transport::{CanTransport, Frame};
-use crate::actuator::MotorCommand;
-use crate::actuator::MotorSpec;
-use crate::actuator::{HwError, Motor, MotorState};
+use crate::actuator::{HwError, LinkStats, Motor, MotorCommand, MotorSpec, MotorState};
 use std::time::{Duration, Instant};
-
-/// Counters the driver keeps (shown in the console and recordings).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct DriverStats {
-    /// Completed exchanges.
-    pub exchanges: u64,
-    /// Exchanges without a valid reply in time.
-    pub missed: u64,
-    /// Stale frames drained before a send (late replies).
-    pub stale: u64,
-    /// Replies of another motor id.
-    pub wrong_id: u64,
-    /// Frames that did not decode (bad length).
-    pub malformed: u64,
-}
 
 /// The AK80-6 over CAN.
 #[derive(Debug)]
@@ -48,7 +31,7 @@ pub struct CanMotor<T: CanTransport> {
     reply_timeout: Duration,
     multiturn: MultiTurn,
     enabled: bool,
-    stats: DriverStats,
+    stats: LinkStats,
 }
 
 /// |p| accepted after zeroing, rad (0.5°).
@@ -67,12 +50,12 @@ impl<T: CanTransport> CanMotor<T> {
             reply_timeout,
             multiturn: MultiTurn::new(),
             enabled: false,
-            stats: DriverStats::default(),
+            stats: LinkStats::default(),
         }
     }
 
     /// The counters.
-    pub fn stats(&self) -> DriverStats {
+    pub fn stats(&self) -> LinkStats {
         self.stats
     }
 
@@ -163,6 +146,10 @@ impl<T: CanTransport> Motor for CanMotor<T> {
         let r = self.transact(&encode_command_bounded(cmd, &self.spec), self.reply_timeout)?;
         self.stats.exchanges += 1;
         self.state_of(&r, sent)
+    }
+
+    fn link_stats(&self) -> LinkStats {
+        self.stats
     }
 
     fn disable(&mut self) -> Result<(), HwError> {

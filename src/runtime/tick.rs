@@ -318,6 +318,7 @@ impl Runner {
             period_error_s: timing.lateness_s,
             compute_s: 0.0,
             round_trip_s: m.round_trip_s,
+            link: self.motor.link_stats(),
         }
     }
 

@@ -42,6 +42,8 @@ pub struct Telemetry {
     pub compute_s: f64,
     /// Motor round trip of this tick's exchange, s.
     pub round_trip_s: f64,
+    /// The motor link's counters (all zero for the simulated motor).
+    pub link: crate::actuator::LinkStats,
 }
 
 /// Loop statistics: a snapshot published by the loop.

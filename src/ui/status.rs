@@ -36,6 +36,7 @@ pub fn render(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         Span::raw(format!(" {:.0}Hz j99 {:.0}µs ", st.rate_hz, st.jitter_p99_s * 1e6)),
         sep(),
         Span::raw(format!(" rt {:.0}µs miss {} ", x.round_trip_s * 1e6, x.missed_replies)),
+        Span::raw(link_text(&x.link)),
         sep(),
         Span::raw(format!(" {rec} ")),
         sep(),
@@ -62,4 +63,25 @@ pub fn hints(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     text += &format!("{} quit {} help", k(Binding::Quit), k(Binding::Help));
     let line = Line::from(vec![Span::styled(" Space/Esc E-STOP ", t.alarm()), Span::styled(text, t.dim())]);
     f.render_widget(Paragraph::new(line), area);
+}
+
+/// The link's missed, late and bad replies over the session, on a motor with a bus only.
+fn link_text(l: &crate::actuator::LinkStats) -> String {
+    if l.exchanges == 0 {
+        return String::new();
+    }
+    format!("link {}/{} late {} bad {} ", l.missed, l.exchanges, l.stale, l.wrong_id + l.malformed)
+}
+
+#[cfg(test)]
+mod link_tests {
+    use super::link_text;
+    use crate::actuator::LinkStats;
+
+    #[test]
+    fn link_counters_show_only_for_a_motor_on_a_bus() {
+        assert_eq!(link_text(&LinkStats::default()), "");
+        let l = LinkStats { exchanges: 1000, missed: 3, stale: 1, wrong_id: 2, malformed: 1 };
+        assert_eq!(link_text(&l), "link 3/1000 late 1 bad 3 ");
+    }
 }
