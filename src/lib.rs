@@ -6,7 +6,7 @@
 //!
 //! | layer | modules |
 //! |---|---|
-//! | leaves | [`plant`] (model, integrators), [`traj`] (trajectory files), [`actuator`] (the motor contract, motor variants, the clamp and the torque bound), [`telemetry`] (what the loop publishes), [`config`] (the configuration toolkit and the profile) |
+//! | leaves | [`bundle`] (the files the binary carries), [`plant`] (model, integrators), [`traj`] (trajectory files), [`actuator`] (the motor contract, motor variants, the clamp and the torque bound), [`telemetry`] (what the loop publishes), [`config`] (the configuration toolkit and the profile) |
 //! | core | [`planners`], [`controllers`] (with their presets), [`sim`] (the offline simulator) |
 //! | I/O | [`hardware`] (codec, transports, driver, firmware law, emulator, simulated motor), [`record`] (Rerun and CSV sinks, replay) |
 //! | runtime | [`runtime`] (the control thread, clocks, state machine, safety, e-stop) |
@@ -16,6 +16,7 @@
 pub mod actuator;
 pub mod analysis;
 pub mod app;
+pub mod bundle;
 pub mod cli;
 pub mod config;
 pub mod controllers;

@@ -1,9 +1,11 @@
-//! `pendulum controllers`: list the presets with kind and description, and check that each
-//! builds against the profile (a bad preset is reported with file, line and field).
+//! `pendulum controllers`: list the presets with kind, source and description, and check that
+//! each builds against the profile (a bad preset is reported with file, line and field).
+//! Presets come from `./controllers/`, then the user's configuration directory, then the ones
+//! bundled in the binary; a name found twice uses the first and says what it shadows.
 
 use super::CliError;
 use super::common::ProfileArgs;
-use crate::controllers::build::{build_from_preset, list_presets};
+use crate::controllers::build::build_from_preset;
 use crate::controllers::preset::Preset;
 use clap::Args;
 use std::process::ExitCode;
@@ -20,19 +22,28 @@ pub struct ControllersArgs {
 pub fn run(a: &ControllersArgs) -> Result<ExitCode, CliError> {
     let profile = a.profile.load()?;
     let mut bad = 0;
-    outln!("{:<22} {:<22} description", "preset", "kind");
-    outln!("{:<22} {:<22} zero torque (built in)", "none", "none");
-    for path in list_presets() {
-        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        match Preset::load(&path)
+    outln!("{:<32} {:<20} {:<12} description", "preset", "kind", "source");
+    outln!("{:<32} {:<20} {:<12} zero torque", "none", "none", "built in");
+    for found in crate::bundle::catalogue("controllers", "toml") {
+        let source = found.origin.as_str();
+        match Preset::load(&found.path)
             .map_err(|e| e.to_string())
             .and_then(|p| build_from_preset(&p, &profile.pendulum, 0).map(|_| p).map_err(|e| e.to_string()))
         {
-            Ok(p) => outln!("{:<22} {:<22} {}", p.name, p.kind.as_str(), p.description),
+            Ok(p) => outln!("{:<32} {:<20} {source:<12} {}", p.name, p.kind.as_str(), p.description),
             Err(e) => {
                 bad += 1;
-                outln!("{stem:<22} {:<22} {e}", "ERROR");
+                outln!("{:<32} {:<20} {source:<12} {e}", found.name, "ERROR");
             }
+        }
+        for (origin, path) in &found.shadows {
+            outln!(
+                "{:<32} {:<20} {:<12} {} (shadowed by the {source} copy above)",
+                "",
+                "",
+                origin.as_str(),
+                path.display()
+            );
         }
     }
     if bad > 0 {

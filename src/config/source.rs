@@ -17,6 +17,9 @@ impl SourceText {
     /// Read a file.
     pub fn read(path: &Path) -> Result<Self, ConfigError> {
         let name = path.display().to_string();
+        if let Some(text) = crate::bundle::read(path) {
+            return Ok(Self { name, text: text.to_string() });
+        }
         let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: name.clone(), source })?;
         Ok(Self { name, text })
     }

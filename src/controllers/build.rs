@@ -78,33 +78,15 @@ pub enum BuildError {
     TooDeep(String),
 }
 
-/// The directories searched for preset names, in order.
+/// The directories searched for preset names, in order (the bundled presets come last).
 pub fn preset_dirs() -> Vec<PathBuf> {
-    let mut dirs = vec![PathBuf::from("controllers")];
-    if let Ok(home) = std::env::var("PENDULUM_HOME") {
-        dirs.push(Path::new(&home).join("controllers"));
-    }
-    dirs.push(Path::new(env!("CARGO_MANIFEST_DIR")).join("controllers"));
-    dirs
+    crate::bundle::search_dirs("controllers")
 }
 
-/// All preset files found in the search directories (first occurrence of a name wins).
+/// Every preset, by name: the working directory's `controllers/`, then the user's, then the
+/// bundled ones (a name found twice: the first wins, see [`crate::bundle::catalogue`]).
 pub fn list_presets() -> Vec<PathBuf> {
-    let mut seen = std::collections::BTreeMap::new();
-    for dir in preset_dirs() {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            continue;
-        };
-        for e in entries.flatten() {
-            let p = e.path();
-            if p.extension().is_some_and(|x| x == "toml")
-                && let Some(stem) = p.file_stem().map(|s| s.to_string_lossy().into_owned())
-            {
-                seen.entry(stem).or_insert(p);
-            }
-        }
-    }
-    seen.into_values().collect()
+    crate::bundle::catalogue("controllers", "toml").into_iter().map(|f| f.path).collect()
 }
 
 /// Find a preset by name or path (`relative_to`: directory of a referring preset).
@@ -116,21 +98,19 @@ pub fn resolve_preset(name_or_path: &str, relative_to: Option<&Path>) -> Result<
             _ => p.to_path_buf(),
         });
     }
+    let beside = relative_to.map(|d| d.join(format!("{name_or_path}.toml"))).filter(|p| crate::bundle::exists(p));
+    if let Some(p) = beside.or_else(|| crate::bundle::find("controllers", name_or_path, "toml")) {
+        return Ok(p);
+    }
     let mut dirs: Vec<PathBuf> = relative_to.map(Path::to_path_buf).into_iter().collect();
     dirs.extend(preset_dirs());
-    for d in &dirs {
-        let candidate = d.join(format!("{name_or_path}.toml"));
-        if candidate.is_file() {
-            return Ok(candidate);
-        }
-    }
-    let available = list_presets()
-        .iter()
-        .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
-        .collect::<Vec<_>>();
+    let available = crate::bundle::catalogue("controllers", "toml").into_iter().map(|f| f.name).collect::<Vec<_>>();
     Err(BuildError::NotFound {
         name: name_or_path.into(),
-        searched: dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>().join(", "),
+        searched: format!(
+            "{}, the bundled presets",
+            dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>().join(", ")
+        ),
         available: format!("none, {}", available.join(", ")),
     })
 }

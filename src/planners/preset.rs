@@ -359,14 +359,9 @@ fn fddp_spec(loc: &Loc<'_>, raw: &RawPlan) -> Result<FddpSettings, ConfigError> 
     })
 }
 
-/// The directories searched for planner preset names, in order.
+/// The directories searched for planner preset names, in order (the bundled presets come last).
 pub fn plan_preset_dirs() -> Vec<PathBuf> {
-    let mut dirs = vec![PathBuf::from("planners")];
-    if let Ok(home) = std::env::var("PENDULUM_HOME") {
-        dirs.push(Path::new(&home).join("planners"));
-    }
-    dirs.push(Path::new(env!("CARGO_MANIFEST_DIR")).join("planners"));
-    dirs
+    crate::bundle::search_dirs("planners")
 }
 
 /// Find a planner preset by name (file stem) or path.
@@ -374,22 +369,13 @@ pub fn resolve_plan_preset(name_or_path: &str) -> Result<PathBuf, String> {
     if name_or_path.contains('/') || name_or_path.ends_with(".toml") {
         return Ok(PathBuf::from(name_or_path));
     }
-    let dirs = plan_preset_dirs();
-    if let Some(p) = dirs.iter().map(|d| d.join(format!("{name_or_path}.toml"))).find(|p| p.is_file()) {
+    if let Some(p) = crate::bundle::find("planners", name_or_path, "toml") {
         return Ok(p);
     }
-    let mut names: Vec<String> = dirs
-        .iter()
-        .filter_map(|d| std::fs::read_dir(d).ok())
-        .flat_map(|rd| rd.flatten())
-        .filter_map(|e| {
-            let p = e.path();
-            (p.extension().is_some_and(|x| x == "toml"))
-                .then(|| p.file_stem().map(|s| s.to_string_lossy().into_owned()))?
-        })
-        .collect();
-    names.sort();
-    names.dedup();
-    let searched = dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>().join(", ");
-    Err(format!("no planner preset '{name_or_path}' (searched {searched}; available: {})", names.join(", ")))
+    let names: Vec<String> = crate::bundle::catalogue("planners", "toml").into_iter().map(|f| f.name).collect();
+    let searched = plan_preset_dirs().iter().map(|d| d.display().to_string()).collect::<Vec<_>>().join(", ");
+    Err(format!(
+        "no planner preset '{name_or_path}' (searched {searched}, the bundled presets; available: {})",
+        names.join(", ")
+    ))
 }

@@ -79,11 +79,10 @@ fn profile_ref(f: Option<&Field<String>>, dir: &Path) -> ProfileRef {
         Some(name) if name.contains('/') || name.ends_with(".toml") => {
             ProfileRef::Path(PathBuf::from(relative(dir, name)))
         }
-        Some(name) => {
-            let candidates = [PathBuf::from("profiles"), Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles")];
-            let found = candidates.iter().map(|d| d.join(format!("{name}.toml"))).find(|p| p.is_file());
-            ProfileRef::Path(found.unwrap_or_else(|| PathBuf::from("profiles").join(format!("{name}.toml"))))
-        }
+        Some(name) => ProfileRef::Path(
+            crate::bundle::find("profiles", name, "toml")
+                .unwrap_or_else(|| PathBuf::from("profiles").join(format!("{name}.toml"))),
+        ),
     }
 }
 

@@ -51,6 +51,9 @@ const ALIASES: [(&str, usize); 11] = [
 /// of [`parse_csv`].
 pub fn read_csv(path: impl AsRef<Path>) -> Result<Trajectory, TrajError> {
     let path = path.as_ref();
+    if let Some(text) = crate::bundle::read(path) {
+        return parse_csv(text, &path.display().to_string());
+    }
     let text =
         std::fs::read_to_string(path).map_err(|source| TrajError::Io { path: path.to_owned(), op: "read", source })?;
     parse_csv(&text, &path.display().to_string())

@@ -149,3 +149,35 @@ fn a_tvlqr_nominal_with_a_huge_gap_is_refused_quickly() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("at most 3600 s"), "{err}");
 }
+
+/// An installed binary in an empty directory finds the bundled presets, and the trajectories
+/// they follow; a file of the working directory shadows a bundled one, visibly.
+#[test]
+fn an_installed_binary_finds_its_bundled_presets() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_pendulum"))
+            .args(args)
+            .current_dir(dir.path())
+            .env("PENDULUM_HOME", dir.path().join("no-such-home"))
+            .output()
+            .unwrap()
+    };
+    let o = run(&["controllers"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}{}", String::from_utf8_lossy(&o.stderr));
+    for name in ["energy-shaping-lqr", "tvlqr", "pid", "ilqr-mpc"] {
+        let line = out.lines().find(|l| l.starts_with(&format!("{name} "))).unwrap_or_else(|| panic!("{name}: {out}"));
+        assert!(line.contains("bundled"), "{line}");
+    }
+    let o = run(&["sim", "--controller", "tvlqr", "--tf", "1"]);
+    assert!(o.status.success(), "the bundled trajectory loads: {}", String::from_utf8_lossy(&o.stderr));
+    let o = run(&["plan", "ilqr-swingup", "--quiet", "-o", "p.csv"]);
+    assert!(o.status.success(), "bundled planner presets: {}", String::from_utf8_lossy(&o.stderr));
+    std::fs::create_dir(dir.path().join("controllers")).unwrap();
+    std::fs::write(dir.path().join("controllers/lqr.toml"), "kind = \"lqr\"\ndescription = \"mine\"\n").unwrap();
+    let out = String::from_utf8_lossy(&run(&["controllers"]).stdout).into_owned();
+    let line = out.lines().find(|l| l.starts_with("lqr ")).unwrap();
+    assert!(line.contains("working dir") && line.contains("mine"), "{line}");
+    assert!(out.contains("(shadowed by the working dir copy above)"), "{out}");
+}
