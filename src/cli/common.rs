@@ -36,7 +36,7 @@ pub struct RecordArgs {
     /// Stream the recording live to a Rerun viewer (HOST:PORT or rerun+http://HOST:PORT/proxy).
     #[arg(long, value_name = "ADDR")]
     pub rerun_connect: Option<String>,
-    /// Write every sample as CSV (reference `data_measured.csv` columns first).
+    /// Write every sample as CSV (reference `data_measured.csv` columns first; `-`: stdout).
     #[arg(long, value_name = "FILE.csv")]
     pub csv: Option<PathBuf>,
     /// Leave out the .rrd footer (default for sessions over 600 s: its index grows in memory;
@@ -48,6 +48,12 @@ pub struct RecordArgs {
 impl RecordArgs {
     /// The recorder's sinks for a session of at most `duration_s` (None: unbounded). The
     /// footer is left out of sessions that may run longer than `FOOTER_MAX_SESSION_S`.
+    /// Whether a recording goes to stdout (`--csv -`): the command's own lines then go to stderr.
+    pub fn to_stdout(&self) -> bool {
+        self.csv.as_deref().is_some_and(is_stdout)
+    }
+
+    /// The recorder's sinks.
     pub fn sinks(&self, duration_s: Option<f64>) -> crate::record::RecorderConfig {
         let long = duration_s.is_none_or(|d| d > crate::record::FOOTER_MAX_SESSION_S);
         crate::record::RecorderConfig {
@@ -57,6 +63,11 @@ impl RecordArgs {
             no_rrd_footer: self.no_rrd_footer || long,
         }
     }
+}
+
+/// Whether an output path means standard output (`-`).
+pub fn is_stdout(path: &std::path::Path) -> bool {
+    path.as_os_str() == "-"
 }
 
 /// Parse `THETA,OMEGA` (rad, rad/s).

@@ -9,7 +9,7 @@
 //! the old file (or none), never a truncated one.
 
 use super::CliError;
-use super::common::{ProfileArgs, RecordArgs};
+use super::common::{ProfileArgs, RecordArgs, is_stdout};
 use crate::controllers::build::resolve_preset;
 use crate::controllers::preset::{Preset, PresetSpec};
 use std::fmt::Display;
@@ -173,8 +173,16 @@ impl Files {
         self.output("--record", r.record.as_deref()).output("--csv", r.csv.as_deref())
     }
 
-    /// [`refuse_overlap`] on everything added.
+    /// [`refuse_overlap`] on everything added; `-` (stdout) is refused where it cannot work
+    /// (the binary `.rrd`).
     pub fn check(&self) -> Result<(), CliError> {
+        if self.outputs.iter().any(|(l, p)| l == "--record" && is_stdout(p)) {
+            return Err(CliError::Input(
+                "--record - is not accepted: a .rrd is a binary file (accepted: a file path; for a live stream use \
+                 --rerun-connect ADDR)"
+                    .into(),
+            ));
+        }
         let ins: Vec<(&str, &Path)> = self.inputs.iter().map(|(l, p)| (l.as_str(), p.as_path())).collect();
         let outs: Vec<(&str, &Path)> = self.outputs.iter().map(|(l, p)| (l.as_str(), p.as_path())).collect();
         refuse_overlap(&ins, &outs)
@@ -187,6 +195,9 @@ impl Files {
 /// file is removed and `path` is untouched.
 pub fn write_atomic_with<E: Display>(path: &Path, write: impl FnOnce(&Path) -> Result<(), E>) -> Result<(), CliError> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
+    if is_stdout(path) {
+        return write_to_stdout(write);
+    }
     let fail = |e: &dyn Display| CliError::Failed(format!("{}: cannot write: {e}", path.display()));
     let is_link = fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
     let target =
@@ -209,6 +220,23 @@ pub fn write_atomic_with<E: Display>(path: &Path, write: impl FnOnce(&Path) -> R
         let _ = fs::remove_file(&tmp);
     }
     result
+}
+
+/// `-`: write through a private temporary file, then copy it to stdout (a closed stdout is
+/// not an error of the command).
+fn write_to_stdout<E: Display>(write: impl FnOnce(&Path) -> Result<(), E>) -> Result<(), CliError> {
+    use std::io::Write as _;
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let tmp = std::env::temp_dir().join(format!("pendulum-{}-{n}.out", std::process::id()));
+    let fail = |e: &dyn Display| CliError::Failed(format!("-: cannot write: {e}"));
+    fs::OpenOptions::new().write(true).create_new(true).open(&tmp).map_err(|e| fail(&e))?;
+    let written = write(&tmp).map_err(|e| fail(&e)).and_then(|()| fs::read(&tmp).map_err(|e| fail(&e)));
+    let _ = fs::remove_file(&tmp);
+    let bytes = written?;
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(&bytes).and_then(|()| out.flush());
+    Ok(())
 }
 
 /// Write `bytes` to `path` atomically (see [`write_atomic_with`]).

@@ -68,6 +68,8 @@ const RECORDER_CAPACITY: usize = 8192;
 
 /// Run `pendulum run`.
 pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
+    // `--json -` or `--csv -` take stdout: the command's own lines go to stderr then.
+    let quiet_stdout = a.rec.to_stdout() || a.json.as_deref().is_some_and(super::common::is_stdout);
     super::paths::Files::new()
         .profile(&a.profile)
         .controller("--controller", &a.controller)
@@ -115,14 +117,17 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
         .perturber(opened.perturber)
         .spawn(opened.motor, controller)
         .map_err(CliError::failed)?;
-    outln!(
-        "running '{}' on profile '{}' for {} s at {} Hz{} (pid {})",
-        a.controller,
-        profile.name,
-        a.duration,
-        profile.loop_.rate_hz,
-        if a.fast { ", fast" } else { "" },
-        std::process::id()
+    say(
+        quiet_stdout,
+        format!(
+            "running '{}' on profile '{}' for {} s at {} Hz{} (pid {})",
+            a.controller,
+            profile.name,
+            a.duration,
+            profile.loop_.rate_hz,
+            if a.fast { ", fast" } else { "" },
+            std::process::id()
+        ),
     );
     let _ = std::io::stdout().flush();
     supervise(&handle, &signal);
@@ -140,7 +145,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
         );
         return Ok(ExitCode::FAILURE);
     }
-    print_outcome(&report, recorded.samples as usize)
+    print_outcome(&report, recorded.samples as usize, quiet_stdout)
 }
 
 /// Poll signals and the session; quit once a tripped session has disabled the motor.
@@ -167,6 +172,15 @@ fn supervise(handle: &SessionHandle, signal: &AtomicUsize) {
     }
 }
 
+/// A line for the operator: stdout, or stderr when stdout carries `-` output.
+fn say(to_stderr: bool, line: String) {
+    if to_stderr {
+        errln!("{line}");
+    } else {
+        outln!("{line}");
+    }
+}
+
 /// Why a session without a fault still did not do its job: its scheduled arm or start was
 /// refused (the motor did not answer the enable sequence, …), with the motor call's error.
 fn refusal(report: &SessionReport) -> Option<String> {
@@ -182,7 +196,7 @@ fn refusal(report: &SessionReport) -> Option<String> {
     Some(format!("{name} refused: {why}{}", call.unwrap_or_default()))
 }
 
-fn print_outcome(report: &SessionReport, samples: usize) -> Result<ExitCode, CliError> {
+fn print_outcome(report: &SessionReport, samples: usize, quiet_stdout: bool) -> Result<ExitCode, CliError> {
     let s = &report.stats;
     let fin = &report.last;
     if let (None, Some(why)) = (report.fault, refusal(report)) {
@@ -191,13 +205,16 @@ fn print_outcome(report: &SessionReport, samples: usize) -> Result<ExitCode, Cli
     }
     match report.fault {
         None => {
-            outln!(
-                "clean run: {samples} samples, final θ = {:.6} rad, θ̇ = {:.6} rad/s; jitter p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs; motor disabled",
-                fin.pos_rad,
-                fin.vel_rad_s,
-                s.jitter_p50_s * 1e6,
-                s.jitter_p99_s * 1e6,
-                s.jitter_max_s * 1e6
+            say(
+                quiet_stdout,
+                format!(
+                    "clean run: {samples} samples, final θ = {:.6} rad, θ̇ = {:.6} rad/s; jitter p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs; motor disabled",
+                    fin.pos_rad,
+                    fin.vel_rad_s,
+                    s.jitter_p50_s * 1e6,
+                    s.jitter_p99_s * 1e6,
+                    s.jitter_max_s * 1e6
+                ),
             );
             Ok(ExitCode::SUCCESS)
         }
@@ -285,6 +302,6 @@ mod tests {
         assert_eq!(report.fault, None, "no trip: the motor was never enabled");
         let why = refusal(&report).expect("named");
         assert!(why.starts_with("arm refused: the motor did not enable (no reply from the motor)"), "{why}");
-        assert_eq!(print_outcome(&report, 20).unwrap(), ExitCode::FAILURE, "never a clean run");
+        assert_eq!(print_outcome(&report, 20, false).unwrap(), ExitCode::FAILURE, "never a clean run");
     }
 }

@@ -23,18 +23,22 @@ state,fault,controller,tick,period_error,compute,round_trip,missed_replies,motor
 
 /// An incrementally written recording CSV.
 pub struct CsvSink {
-    out: BufWriter<File>,
+    out: BufWriter<Box<dyn Write + Send>>,
     line: String,
     path: String,
 }
 
 impl CsvSink {
-    /// Create (truncate) `path` and write the header.
+    /// Create (truncate) `path` — `-` is standard output — and write the header.
     pub fn create(path: &Path) -> Result<Self, RecordError> {
         let name = path.display().to_string();
-        let file = File::create(path).map_err(|e| RecordError::Io(format!("{name}: cannot create: {e}")))?;
+        let out: Box<dyn Write + Send> = if path.as_os_str() == "-" {
+            Box::new(std::io::stdout())
+        } else {
+            Box::new(File::create(path).map_err(|e| RecordError::Io(format!("{name}: cannot create: {e}")))?)
+        };
         let mut sink =
-            Self { out: BufWriter::with_capacity(64 * 1024, file), line: String::with_capacity(512), path: name };
+            Self { out: BufWriter::with_capacity(64 * 1024, out), line: String::with_capacity(512), path: name };
         sink.write_raw(HEADER)?;
         sink.flush()?;
         Ok(sink)

@@ -181,3 +181,27 @@ fn an_installed_binary_finds_its_bundled_presets() {
     assert!(line.contains("working dir") && line.contains("mine"), "{line}");
     assert!(out.contains("(shadowed by the working dir copy above)"), "{out}");
 }
+
+/// `-` means stdout for every `--json`, `--out` and `--csv` (no file named `-` appears), and
+/// the command's own lines move to stderr then.
+#[test]
+fn a_dash_writes_to_stdout() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_pendulum")).args(args).current_dir(dir.path()).output().unwrap()
+    };
+    let o = run(&["run", "--fast", "--duration", "0.2", "--controller", "lqr", "--json", "-"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("stdout is the JSON summary");
+    assert_eq!(v["motor_disabled"], true);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("clean run"));
+    let o = run(&["sim", "--tf", "0.5", "--out", "-"]);
+    assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).starts_with("time,"), "{o:?}");
+    let o = run(&["run", "--fast", "--duration", "0.2", "--csv", "-"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && out.starts_with("time,position"), "{out}");
+    assert_eq!(out.lines().count(), 1 + 45, "header + 44 ticks + the final sample");
+    let o = run(&["run", "--fast", "--duration", "0.2", "--record", "-"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!dir.path().join("-").exists(), "no file named '-'");
+}

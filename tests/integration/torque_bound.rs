@@ -90,8 +90,9 @@ proptest! {
         ];
         // Motor-side gains up to what the bound accepts at the speed limit (the rest is refused,
         // tested below): a share of the allowed PD spread, split between kp and kd.
-        let (dp, dv) = profile(&set).unwrap().torque_envelope().spread(20.0, 0);
-        let allowed = 0.8 * limit * share;
+        let env = profile(&set).unwrap().torque_envelope();
+        let (dp, dv) = env.spread(20.0, 0);
+        let allowed = (0.8 * limit - env.torque_lsb_nm) * share;
         set.push(format!("motor.kp={}", (1.0 - kd_part) * allowed / dp));
         set.push(format!("motor.kd={}", kd_part * allowed / dv));
         let p = profile(&set).unwrap();
