@@ -212,7 +212,7 @@ async fn ui_loop(
     let mut frame = tokio::time::interval(Duration::from_millis(33));
     frame.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let mut quit_at: Option<tokio::time::Instant> = None;
-    let mut jobs = Jobs::default();
+    let mut jobs = Jobs { build_budget_s: profile.console.build_budget_s, ..Jobs::default() };
     loop {
         tokio::select! {
             _ = frame.tick() => {
@@ -264,9 +264,6 @@ fn signalled(latch: &EStopLatch, sig: i32) -> Exit {
     Exit::Signal(sig)
 }
 
-/// How long building a controller may take before the console gives up on it, s.
-pub const BUILD_BUDGET_S: f64 = 2.0;
-
 type Built = Result<Box<dyn crate::controllers::Controller>, String>;
 
 /// A controller being built off the UI task (a TVLQR solve along a long trajectory takes
@@ -277,12 +274,14 @@ struct Build {
     started: std::time::Instant,
 }
 
-/// Background planning jobs, the trajectories they produced, and the controller being built.
+/// Background planning jobs, the trajectories they produced, and the controller being built
+/// (given up after `build_budget_s`, the profile's `console.build_budget_s`).
 #[derive(Default)]
 struct Jobs {
     running: Option<Receiver<PlanMsg>>,
     planned: HashMap<String, Arc<Trajectory>>,
     building: Option<Build>,
+    build_budget_s: f64,
 }
 
 impl Jobs {
@@ -317,12 +316,12 @@ impl Jobs {
                 return Some(cmd);
             }
             Ok(Err(e)) => state.log_line(format!("cannot load '{}': {e}", b.name)),
-            Err(std::sync::mpsc::TryRecvError::Empty) if b.started.elapsed().as_secs_f64() <= BUILD_BUDGET_S => {
+            Err(std::sync::mpsc::TryRecvError::Empty) if b.started.elapsed().as_secs_f64() <= self.build_budget_s => {
                 return None;
             }
             Err(std::sync::mpsc::TryRecvError::Empty) => state.log_line(format!(
-                "cannot load '{}': building it took longer than {BUILD_BUDGET_S} s; abandoned",
-                b.name
+                "cannot load '{}': building it took longer than {} s (console.build_budget_s); abandoned",
+                b.name, self.build_budget_s
             )),
             Err(std::sync::mpsc::TryRecvError::Disconnected) => {
                 state.log_line(format!("cannot load '{}': the build failed", b.name));
@@ -447,20 +446,21 @@ mod tests {
     #[test]
     fn a_build_over_its_budget_is_abandoned_without_waiting() {
         let (tx, rx) = std::sync::mpsc::channel::<Built>();
-        let started = std::time::Instant::now() - Duration::from_secs_f64(BUILD_BUDGET_S + 0.1);
-        let mut jobs = Jobs { building: Some(Build { name: "slow".into(), rx, started }), ..Jobs::default() };
+        let started = std::time::Instant::now() - Duration::from_secs_f64(2.1);
+        let building = Some(Build { name: "slow".into(), rx, started });
+        let mut jobs = Jobs { building, build_budget_s: 2.0, ..Jobs::default() };
         let mut s = state();
         let t0 = std::time::Instant::now();
         assert!(jobs.poll_build(&mut s).is_none());
         assert!(t0.elapsed() < Duration::from_millis(100), "polling never blocks");
         assert!(jobs.building.is_none());
-        assert!(s.log.iter().any(|l| l.contains("took longer than 2 s; abandoned")), "{:?}", s.log);
+        assert!(s.log.iter().any(|l| l.contains("took longer than 2 s (console.build_budget_s)")), "{:?}", s.log);
         drop(tx);
     }
 
     #[test]
     fn a_build_is_handed_over_when_done_and_never_blocks_before() {
-        let mut jobs = Jobs::default();
+        let mut jobs = Jobs { build_budget_s: 20.0, ..Jobs::default() };
         let mut s = state();
         jobs.start_build("lqr".into(), &Profile::builtin_sim(&[]).unwrap(), &mut s);
         let end = std::time::Instant::now() + Duration::from_secs(20);

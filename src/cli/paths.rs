@@ -185,7 +185,33 @@ impl Files {
         }
         let ins: Vec<(&str, &Path)> = self.inputs.iter().map(|(l, p)| (l.as_str(), p.as_path())).collect();
         let outs: Vec<(&str, &Path)> = self.outputs.iter().map(|(l, p)| (l.as_str(), p.as_path())).collect();
-        refuse_overlap(&ins, &outs)
+        refuse_overlap(&ins, &outs)?;
+        for (label, path) in &self.outputs {
+            writable(label, path)?;
+        }
+        Ok(())
+    }
+}
+
+/// Refuse an output that cannot be written, before anything runs (a session must not be
+/// armed and run only to lose its summary): its directory must exist and take a new file.
+fn writable(label: &str, path: &Path) -> Result<(), CliError> {
+    if is_stdout(path) {
+        return Ok(());
+    }
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let probe = dir.join(format!(".pendulum-probe-{}", std::process::id()));
+    match fs::OpenOptions::new().write(true).create_new(true).open(&probe) {
+        Ok(_) => {
+            let _ = fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(()),
+        Err(e) => Err(CliError::Input(format!(
+            "{label} {}: cannot write there ({e}); nothing was run (accepted: a path in an existing, writable \
+             directory, or - for stdout)",
+            path.display()
+        ))),
     }
 }
 

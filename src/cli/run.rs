@@ -219,8 +219,10 @@ fn print_outcome(report: &SessionReport, samples: usize, quiet_stdout: bool) -> 
             Ok(ExitCode::SUCCESS)
         }
         Some(f) => {
+            let (pos, vel) = report.trip_state.unwrap_or((fin.pos_rad, fin.vel_rad_s));
             errln!(
-                "fault: {f} at θ = {:.6} rad, θ̇ = {:.6} rad/s; motor disabled: {}",
+                "fault: {f} at θ = {pos:.6} rad, θ̇ = {vel:.6} rad/s (the state at the trip); final θ = {:.6} rad, \
+                 θ̇ = {:.6} rad/s; motor disabled: {}",
                 fin.pos_rad,
                 fin.vel_rad_s,
                 report.motor_disabled
@@ -253,6 +255,7 @@ fn summary_json(
         "final_state": [r.last.pos_rad, r.last.vel_rad_s],
         "fault": r.fault.map(|f| f.as_str()),
         "fault_detail": r.fault.map(|f| f.to_string()),
+        "trip_state": r.trip_state.map(|(p, v)| [p, v]),
         "refused": refusal(r),
         "events_not_kept": r.events_not_kept,
         "trips": trips,

@@ -14,6 +14,7 @@ pub mod source;
 pub use error::ConfigError;
 pub use overrides::Override;
 pub use profile::{
-    BUILTIN_SIM_PROFILE, LoopConfig, MotorBackend, MotorConfig, Profile, RecordingConfig, SafetyLimits, SimMotorConfig,
+    BUILTIN_SIM_PROFILE, ConsoleConfig, LoopConfig, MotorBackend, MotorConfig, Profile, RecordingConfig, SafetyLimits,
+    SimMotorConfig,
 };
 pub use source::SourceText;

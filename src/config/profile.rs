@@ -106,6 +106,14 @@ pub struct SimMotorConfig {
     pub x0: State,
 }
 
+/// `[console]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ConsoleConfig {
+    /// How long building a controller (⏎ on a preset) may take before the console gives up
+    /// on it, s; the keys and signals are never blocked by it.
+    pub build_budget_s: f64,
+}
+
 /// `[recording]`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RecordingConfig {
@@ -135,6 +143,8 @@ pub struct Profile {
     pub sim: SimMotorConfig,
     /// Recording.
     pub recording: RecordingConfig,
+    /// Console.
+    pub console: ConsoleConfig,
     /// Where it was loaded from (not part of the hash).
     #[serde(skip)]
     pub source: String,
@@ -262,6 +272,11 @@ fn validate(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<Profile, ConfigError> {
         sim,
         recording: RecordingConfig {
             directory: raw.recording.directory.as_ref().map_or_else(|| "recordings".into(), |d| d.get_ref().into()),
+        },
+        console: ConsoleConfig {
+            build_budget_s: raw.console.build_budget_s.as_ref().map_or(Ok(2.0), |f| {
+                number(ctx, "console.build_budget_s", f, Bound::Closed(0.1), Bound::Closed(600.0), "s")
+            })?,
         },
         source: String::new(),
         overrides: Vec::new(),

@@ -118,6 +118,14 @@ raw_section!(
 );
 
 raw_section!(
+    /// `[console]`.
+    RawConsole {
+        /// s a controller build may take before the console gives up on it
+        build_budget_s: f64,
+    }
+);
+
+raw_section!(
     /// `[recording]`.
     RawRecording {
         /// where recordings go (relative to the working directory)
@@ -153,6 +161,9 @@ pub struct RawProfile {
     /// `[recording]`
     #[serde(default)]
     pub recording: RawRecording,
+    /// `[console]`
+    #[serde(default)]
+    pub console: RawConsole,
 }
 
 impl RawProfile {
@@ -174,6 +185,7 @@ impl RawProfile {
         add("loop", self.loop_.merge(other.loop_));
         add("safety", self.safety.merge(other.safety));
         add("sim", self.sim.merge(other.sim));
+        add("console", self.console.merge(other.console));
         add("recording", self.recording.merge(other.recording));
         set
     }

@@ -286,5 +286,6 @@ fn finish(
         stats,
         events: std::mem::take(&mut runner.events),
         events_not_kept: runner.events_not_kept,
+        trip_state: runner.trip_state,
     }
 }

@@ -62,6 +62,7 @@ pub struct Runner {
     pub(super) run_start_tick: u64,
     pub(super) events: Vec<SessionEvent>,
     pub(super) events_not_kept: u64,
+    pub(super) trip_state: Option<(f64, f64)>,
     pub(super) quit: bool,
     /// The simulated motor's kick handle, when the motor is simulated.
     pub(super) perturber: Option<crate::hardware::sim_motor::Perturber>,
@@ -102,6 +103,7 @@ impl Runner {
             run_start_tick: 0,
             events: Vec::with_capacity(EVENT_CAPACITY),
             events_not_kept: 0,
+            trip_state: None,
             quit: false,
             perturber: None,
             event_tx: None,
@@ -231,6 +233,7 @@ impl Runner {
             other => SessionState::Fault(other),
         };
         self.log(EventKind::Trip(fault));
+        self.trip_state = Some((self.last.pos_rad, self.last.vel_rad_s));
         self.pending = MotorCommand::ZERO;
         self.disable_after_exchange = false;
         self.stop = self.motor_enabled.then(|| StopSequence::new(&self.cfg.limits, self.cfg.period_s));

@@ -22,4 +22,6 @@ pub struct SessionReport {
     pub events: Vec<SessionEvent>,
     /// Events after the first `runtime::EVENT_CAPACITY`, counted but not kept.
     pub events_not_kept: u64,
+    /// The measured state when the session tripped (θ rad, θ̇ rad/s), if it did.
+    pub trip_state: Option<(f64, f64)>,
 }

@@ -205,3 +205,17 @@ fn a_dash_writes_to_stdout() {
     assert_eq!(o.status.code(), Some(2));
     assert!(!dir.path().join("-").exists(), "no file named '-'");
 }
+
+/// An output that cannot be written is refused before anything runs (not after the session),
+/// and a fault line reports the state at the trip, not the final state.
+#[test]
+fn unwritable_outputs_are_refused_first_and_trips_report_their_state() {
+    let o = pendulum(&["run", "--fast", "--duration", "2", "--json", "/nonexistent-dir/x.json"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("running"), "nothing ran: {}", text(&o));
+    assert!(text(&o).contains("--json /nonexistent-dir/x.json: cannot write there"), "{}", text(&o));
+    let o = pendulum(&["run", "--fast", "--duration", "2", "--x0", "0,25"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("velocity_limit at θ = 0.000000 rad, θ̇ = 25.000000 rad/s (the state at the trip)"), "{err}");
+}
