@@ -457,7 +457,7 @@ fn validate_safety(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<
         max_position_rad: num(
             "max_position_rad",
             &s.max_position_rad,
-            4.0 * std::f64::consts::PI,
+            3.5 * std::f64::consts::PI,
             Bound::Open(0.0),
             1000.0,
             "rad",
