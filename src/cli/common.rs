@@ -43,17 +43,46 @@ pub struct RecordArgs {
     /// add it later with `rerun rrd optimize`).
     #[arg(long)]
     pub no_rrd_footer: bool,
+    /// Do not record a hardware session (by default it goes to the profile's
+    /// `recording.directory`, as a timestamped .rrd and .csv).
+    #[arg(long)]
+    pub no_record: bool,
 }
 
 impl RecordArgs {
-    /// The recorder's sinks for a session of at most `duration_s` (None: unbounded). The
-    /// footer is left out of sessions that may run longer than `FOOTER_MAX_SESSION_S`.
     /// Whether a recording goes to stdout (`--csv -`): the command's own lines then go to stderr.
     pub fn to_stdout(&self) -> bool {
         self.csv.as_deref().is_some_and(is_stdout)
     }
 
-    /// The recorder's sinks.
+    /// These sinks, or — for a session on hardware with no sink given and no `--no-record` —
+    /// a timestamped `.rrd` and `.csv` in the profile's `recording.directory` (created).
+    pub fn or_default(
+        &self,
+        profile: &crate::config::Profile,
+        hardware: bool,
+        controller: &str,
+    ) -> Result<Self, CliError> {
+        let given = self.record.is_some() || self.csv.is_some() || self.rerun_connect.is_some();
+        if !hardware || given || self.no_record {
+            return Ok(self.clone());
+        }
+        let dir = &profile.recording.directory;
+        std::fs::create_dir_all(dir).map_err(|e| {
+            CliError::Input(format!("recording.directory {}: cannot create: {e} (or --no-record)", dir.display()))
+        })?;
+        let safe: String =
+            controller.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect();
+        let stem = format!("{}-{safe}", crate::session::timestamp_utc());
+        Ok(Self {
+            record: Some(dir.join(format!("{stem}.rrd"))),
+            csv: Some(dir.join(format!("{stem}.csv"))),
+            ..self.clone()
+        })
+    }
+
+    /// The recorder's sinks for a session of at most `duration_s` (None: unbounded). The
+    /// footer is left out of sessions that may run longer than `FOOTER_MAX_SESSION_S`.
     pub fn sinks(&self, duration_s: Option<f64>) -> crate::record::RecorderConfig {
         let long = duration_s.is_none_or(|d| d > crate::record::FOOTER_MAX_SESSION_S);
         crate::record::RecorderConfig {
@@ -109,6 +138,25 @@ pub fn confirm_hardware(profile: &crate::config::Profile) -> Result<(), CliError
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_hardware_session_is_recorded_by_default() {
+        let dir = tempfile::tempdir().unwrap();
+        let set = format!("recording.directory={:?}", dir.path().join("rec").display().to_string());
+        let profile = crate::config::Profile::builtin_sim(&[set.parse().unwrap()]).unwrap();
+        let none = RecordArgs::default();
+        let rec = none.or_default(&profile, true, "energy-shaping-lqr").unwrap();
+        let (rrd, csv) = (rec.record.unwrap(), rec.csv.unwrap());
+        assert!(rrd.starts_with(dir.path().join("rec")) && rrd.extension().is_some_and(|x| x == "rrd"), "{rrd:?}");
+        assert!(csv.to_string_lossy().ends_with("-energy-shaping-lqr.csv"), "{csv:?}");
+        assert!(dir.path().join("rec").is_dir(), "the directory is created");
+        assert_eq!(none.or_default(&profile, false, "x").unwrap().record, None, "sim sessions: only when asked");
+        let opted_out = RecordArgs { no_record: true, ..RecordArgs::default() };
+        assert_eq!(opted_out.or_default(&profile, true, "x").unwrap().csv, None);
+        let given = RecordArgs { csv: Some("mine.csv".into()), ..RecordArgs::default() };
+        let r = given.or_default(&profile, true, "x").unwrap();
+        assert_eq!((r.csv.as_deref(), r.record.as_deref()), (Some(std::path::Path::new("mine.csv")), None));
+    }
 
     #[test]
     fn parses_states_and_durations() {

@@ -111,7 +111,10 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let events = builder.events(1024);
     let latch = EStopLatch::new();
     let meta = crate::session::session_meta(&profile, &initial, if a.hardware { "can" } else { "sim" });
-    let recorder = crate::session::start_recording(&mut builder, &a.rec.sinks(None), &meta, 8192, None, &latch)
+    // A hardware session is recorded unless asked not to (checked writable before anything runs).
+    let rec = a.rec.or_default(&profile, mode == Mode::Hardware, &initial)?;
+    super::paths::Files::new().record(&rec).check()?;
+    let recorder = crate::session::start_recording(&mut builder, &rec.sinks(None), &meta, 8192, None, &latch)
         .map_err(CliError::Failed)?;
     let handle = builder
         .estop_latch(latch.clone())
@@ -125,7 +128,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     for s in skipped {
         state.log_line(s);
     }
-    state.recording = a.rec.record.as_ref().or(a.rec.csv.as_ref()).map(|p| (p.display().to_string(), 0));
+    state.recording = rec.record.as_ref().or(rec.csv.as_ref()).map(|p| (p.display().to_string(), 0));
     let exit = run_ui(&mut state, &handle, &events, &latch, &profile);
     finish(handle, exit, a, recorder)
 }

@@ -88,6 +88,9 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     if on_hardware {
         super::common::confirm_hardware(&profile)?;
     }
+    // A hardware session is recorded unless asked not to (checked writable before anything runs).
+    let rec = a.rec.or_default(&profile, on_hardware, &a.controller)?;
+    super::paths::Files::new().record(&rec).check()?;
     let opened = crate::session::open_motor(&profile, on_hardware, Some(x0)).map_err(CliError::failed)?;
     let signal = Arc::new(AtomicUsize::new(0));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
@@ -110,7 +113,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     let meta = session::session_meta(&profile, &a.controller, if on_hardware { "can" } else { "sim" });
     let latch = EStopLatch::new();
     let recording =
-        session::start_recording(&mut builder, &a.rec.sinks(Some(a.duration)), &meta, RECORDER_CAPACITY, grant, &latch)
+        session::start_recording(&mut builder, &rec.sinks(Some(a.duration)), &meta, RECORDER_CAPACITY, grant, &latch)
             .map_err(CliError::Failed)?;
     let handle = builder
         .estop_latch(latch)

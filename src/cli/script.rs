@@ -47,11 +47,15 @@ pub fn run(a: &ScriptArgs) -> Result<ExitCode, CliError> {
         signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
     }
     let profile = crate::script::load_profile(&sc).map_err(|e| CliError::Input(e.to_string()))?;
-    if crate::session::drives_hardware(&profile, a.hardware, a.sim).map_err(CliError::Input)? {
+    let on_hardware = crate::session::drives_hardware(&profile, a.hardware, a.sim).map_err(CliError::Input)?;
+    if on_hardware {
         super::common::confirm_hardware(&profile)?;
     }
+    // A hardware session is recorded unless asked not to (checked writable before anything runs).
+    let rec = a.rec.or_default(&profile, on_hardware, &sc.name)?;
+    super::paths::Files::new().record(&rec).check()?;
     let opts = ScriptOptions {
-        recorder: a.rec.sinks(Some(sc.max_duration_s)),
+        recorder: rec.sinks(Some(sc.max_duration_s)),
         hardware: a.hardware,
         sim: a.sim,
         signal: Some(signal),

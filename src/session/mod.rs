@@ -11,4 +11,4 @@ mod recording;
 pub use hardware::drives_hardware;
 pub use motor::{OpenedMotor, SessionError, open_motor};
 pub use plan::{CheckedPlan, PlanFailure, plan_within_limits};
-pub use recording::{Recording, session_meta, start_recording};
+pub use recording::{Recording, session_meta, start_recording, timestamp_utc};

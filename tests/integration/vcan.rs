@@ -130,8 +130,10 @@ fn inside_vm_faults_surface_over_socketcan() {
 
 /// The sim profile on the CAN backend; timing budgets widened because the VM's CPU is
 /// emulated (this checks the SocketCAN path, not real-time performance).
-const CAN_PROFILE: [&str; 15] = [
+const CAN_PROFILE: [&str; 16] = [
     "--hardware",
+    // Hardware sessions record by default (into ./recordings); these VM runs need no files.
+    "--no-record",
     "--set",
     "motor.backend=can",
     "--set",
