@@ -49,6 +49,9 @@ pub struct DircolSettings {
     pub tolerance: f64,
     /// Sampling step of the output trajectory, s.
     pub output_dt_s: f64,
+    /// Start the SQP from a Box-FDDP swing-up (true, the default) or cold, from the straight
+    /// line between start and goal with zero torque (as Drake's example is started).
+    pub warm_start: bool,
 }
 
 impl Default for DircolSettings {
@@ -65,6 +68,7 @@ impl Default for DircolSettings {
             max_iter: 300,
             tolerance: 1e-6,
             output_dt_s: 0.01,
+            warm_start: true,
         }
     }
 }
@@ -143,6 +147,25 @@ impl Collocation {
         let (eth, eom) = (th - g.theta_rad, om - g.omega_rad_s);
         let val = s.control_cost * u * u + s.pos_cost * eth * eth + s.vel_cost * eom * eom;
         (val, [2.0 * s.pos_cost * eth, 2.0 * s.vel_cost * eom, 2.0 * s.control_cost * u])
+    }
+
+    /// Cold start: the straight line from start to goal over T₀ = clamp(4 s, (N−1)·min_dt,
+    /// (N−1)·max_dt), constant velocity, zero torque.
+    fn line_guess(&self) -> Vec<f64> {
+        let n = self.s.n;
+        let span = (n - 1) as f64;
+        let t0 = 4.0_f64.clamp(span * self.s.min_dt_s, span * self.s.max_dt_s);
+        let (a, b) = (self.p.start, self.p.goal);
+        let mut z = vec![0.0; 3 * n + 1];
+        for k in 0..n {
+            let s = k as f64 / span;
+            z[3 * k] = a.theta_rad + s * (b.theta_rad - a.theta_rad);
+            z[3 * k + 1] = (b.theta_rad - a.theta_rad) / t0;
+        }
+        let last = 3 * (n - 1);
+        (z[1], z[last + 1]) = (a.omega_rad_s, b.omega_rad_s);
+        z[3 * n] = t0 / span;
+        z
     }
 
     /// Warm start: a Box-FDDP swing-up over T₀ = clamp(4 s, (N−1)·min_dt, (N−1)·max_dt) with RK4,
@@ -316,7 +339,8 @@ impl Planner for DircolPlanner {
         check_range("torque_limit_nm", self.problem.torque_limit_nm(), 1e-9, f64::MAX)?;
         let nlp = Collocation { model: PlanModel::new(&self.problem.params), s, p: self.problem };
         let sqp = SqpSettings { max_iter: s.max_iter, tolerance: s.tolerance };
-        let r = solve(&nlp, nlp.fddp_guess()?, &sqp, progress)?;
+        let guess = if s.warm_start { nlp.fddp_guess()? } else { nlp.line_guess() };
+        let r = solve(&nlp, guess, &sqp, progress)?;
         let iterations = r.trace.len();
         if !r.converged && r.violation > 1e-4 {
             return Err(PlanError::Infeasible { planner: "dircol", iterations, violation: r.violation });

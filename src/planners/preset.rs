@@ -47,7 +47,7 @@ raw_plan!(
     n_x: i64, break_cost_redu: f64, regu_init: f64, line_search: bool, derivatives: String, init_torque_nm: f64,
     s_cu: f64, s_cp: f64, s_cv: f64, s_cen: f64, f_cp: f64, f_cv: f64, f_cen: f64,
     min_dt_s: f64, max_dt_s: f64, control_cost: f64, pos_cost: f64, vel_cost: f64,
-    pos_cost_final: f64, vel_cost_final: f64, tolerance: f64, output_dt_s: f64,
+    pos_cost_final: f64, vel_cost_final: f64, tolerance: f64, output_dt_s: f64, warm_start: bool,
     running_cost_pos: f64, running_cost_vel: f64, running_cost_torque: f64,
     final_cost_pos: f64, final_cost_vel: f64, stop_tolerance: f64,
 );
@@ -95,6 +95,7 @@ const DIRCOL_KEYS: &[&str] = &[
     "max_iter",
     "tolerance",
     "output_dt_s",
+    "warm_start",
 ];
 const FDDP_KEYS: &[&str] = &[
     "n",
@@ -322,6 +323,7 @@ fn dircol_spec(loc: &Loc<'_>, raw: &RawPlan) -> Result<DircolSettings, ConfigErr
         max_iter: count(loc, "max_iter", &raw.max_iter, d.max_iter, 1, 100_000)?,
         tolerance: opt_pos(loc, "tolerance", &raw.tolerance, d.tolerance, 1e-2)?,
         output_dt_s: opt_pos(loc, "output_dt_s", &raw.output_dt_s, d.output_dt_s, 1.0)?,
+        warm_start: raw.warm_start.as_ref().map_or(d.warm_start, |f| *f.get_ref()),
     };
     if let Some(f) = &raw.max_dt_s
         && s.max_dt_s < s.min_dt_s

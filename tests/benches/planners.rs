@@ -16,19 +16,31 @@ fn main() {
     divan::main();
 }
 
+/// Plan `preset`; a failed solve panics (it is never timed), and direct collocation must also
+/// meet its stopping test (iLQR and Box-FDDP run their iteration budgets, as the reference's do).
 fn run(preset: &str, sets: &[String]) -> f64 {
     let profile = Profile::builtin_sim(&[]).unwrap();
     let overrides: Vec<Override> = sets.iter().map(|s| s.parse().unwrap()).collect();
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("planners/{preset}.toml"));
-    let preset = PlanPreset::load(&path, &overrides).unwrap();
-    let mut planner = preset.planner(&profile.pendulum).unwrap();
-    planner.plan(&mut |_| {}).map(|p| p.cost).unwrap_or(f64::NAN)
+    let loaded = PlanPreset::load(&path, &overrides).unwrap();
+    let mut planner = loaded.planner(&profile.pendulum).unwrap();
+    let plan = planner.plan(&mut |_| {}).unwrap_or_else(|e| panic!("{preset} {sets:?}: {e}"));
+    assert!(plan.converged || !preset.starts_with("dircol"), "{preset} {sets:?}: {}", plan.info.status);
+    plan.cost
 }
 
-/// Drake DirectCollocation (SNOPT): N = 20 0.28 s, N = 50 2.6 s, N = 100 failed.
+/// Drake DirectCollocation (SNOPT): N = 20 0.28 s, N = 50 2.6 s, N = 100 failed. Warm-started
+/// from a Box-FDDP swing-up (our default).
 #[divan::bench(args = [20, 50, 100], sample_count = 5)]
 fn dircol(b: Bencher, n: usize) {
     b.bench(|| run("dircol-swingup", &[format!("plan.n={n}")]));
+}
+
+/// The same, started cold from the straight line with zero torque, as Drake's example starts:
+/// like for like with the reference's figures above.
+#[divan::bench(args = [20, 50, 100], sample_count = 5)]
+fn dircol_cold(b: Bencher, n: usize) {
+    b.bench(|| run("dircol-swingup", &[format!("plan.n={n}"), "plan.warm_start=false".into()]));
 }
 
 /// Crocoddyl Box-FDDP, 300 × 0.01 s: 0.24 s.

@@ -194,3 +194,24 @@ fn plan_cli_writes_csv_and_json_and_rejects_bad_input() {
     let o = run(&["plan", "boxfddp-swingup", "--set", "plan.torque_limit_nm=3.0", "-o", csv.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// Started cold from the straight line with zero torque (as Drake's example starts), direct
+/// collocation still converges for N = 20, 50 and 100 (Drake/SNOPT fails at 100), and at N = 20
+/// lands on the example's T = 3.8 s.
+#[test]
+fn dircol_converges_from_a_cold_start() {
+    use pendulum::config::Override;
+    use pendulum::planners::preset::PlanPreset;
+    let profile = pendulum::config::Profile::builtin_sim(&[]).unwrap();
+    for n in [20, 50, 100] {
+        let sets: Vec<Override> =
+            [format!("plan.n={n}"), "plan.warm_start=false".into()].iter().map(|s| s.parse().unwrap()).collect();
+        let preset = PlanPreset::load(&crate::repo("planners/dircol-swingup.toml"), &sets).unwrap();
+        let plan = preset.planner(&profile.pendulum).unwrap().plan(&mut |_| {}).unwrap();
+        assert!(plan.converged, "N {n}: {}", plan.info.status);
+        let t = plan.trajectory.time_s();
+        if n == 20 {
+            assert!((t[t.len() - 1] - 3.8).abs() < 0.01, "T = {}", t[t.len() - 1]);
+        }
+    }
+}

@@ -5,8 +5,9 @@ Usage: check_rrd.py FILE.rrd [--csv FILE.csv] [--min-rows N] [--exact] [--hash H
 
 * opens the file with rerun.experimental.RrdReader(...).stream().collect() (works on files
   without a footer, i.e. after a crash) and reads the `tick` index as a DataFrame;
-* checks that every scalar series has the same rows, ticks strictly increase, session_time is
-  tick x period, |torque| stays finite, and the static metadata names the profile hash;
+* checks that every scalar series has the same rows (with --exact; otherwise each is a gap-free
+  prefix: a killed file may end each entity at another batch), ticks strictly increase,
+  session_time is tick x period, |torque| stays finite, and the static metadata names the profile hash;
 * with --csv: the first min(rrd, csv) rows of theta/omega/torque equal the CSV's values
   (exactly: both carry the same f64), and with --exact the row counts are equal.
 Prints one JSON line with the counts; exit code 0 iff every check holds.
@@ -76,10 +77,20 @@ def main():
         fail(f"missing series {missing}; columns: {list(df.columns)}")
     data = df[df[col("/state/theta")].notna()].sort_values("tick")
     n = len(data)
+    # A cleanly closed file has every series on every row (--exact). A file cut by kill -9 may end
+    # each entity's stream at a different batch: every series must then still be a gap-free
+    # prefix of the rows, and the common prefix is what counts.
+    common = n
     for s in SERIES:
-        k = int(data[col(s)].notna().sum())
-        if k != n:
+        present = data[col(s)].notna().tolist()
+        k = sum(present)
+        if a.exact and k != n:
             fail(f"{s} has {k} rows, /state/theta has {n}")
+        if present[:k] != [True] * k:
+            fail(f"{s} has gaps: {k} of {n} rows, not a prefix")
+        common = min(common, k)
+    data = data.iloc[:common]
+    n = common
     if n < a.min_rows:
         fail(f"{n} rows, expected at least {a.min_rows}")
     ticks = data["tick"].to_numpy()
