@@ -263,13 +263,23 @@ fn finish(
     }
     // The stop is recorded whichever way the loop ended (a Quit right after a trip leaves no
     // tick to sample it): one last sample with the latched state and the motor's final mode.
-    // Off the tick path, so it may wait for room in the recorder's queue.
+    // Off the tick path, so it may wait (briefly) for room in the recorder's queue.
     if let Some(tx) = recorder
         && let Ok(s) = catch_unwind(AssertUnwindSafe(|| runner.final_sample()))
     {
         let s = Telemetry { motor_enabled: !shutdown_ok || runner.motor_enabled, ..s };
-        if s.tick >= last.tick {
-            let _ = tx.send(s);
+        // Wait for room (a recorder drains ≥ 1 kHz), but never for ever: a consumer that stopped
+        // reading must not hang the session's end (the motor is already disabled here).
+        let until = Instant::now() + Duration::from_secs(1);
+        let mut pending = (s.tick >= last.tick).then_some(s);
+        while let Some(sample) = pending.take() {
+            match tx.try_send(sample) {
+                Err(TrySendError::Full(back)) if Instant::now() < until => {
+                    pending = Some(back);
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+                _ => {}
+            }
         }
     }
     let stats = acc.snapshot(started.elapsed().as_secs_f64());
