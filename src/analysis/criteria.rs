@@ -25,8 +25,7 @@
 
 use super::npmath::diff_std;
 use crate::controllers::{Controller, Measurement};
-use crate::plant::Scheme;
-use crate::plant::{PendulumParams, State, total_energy_j, wrap_pi};
+use crate::plant::{PendulumParams, Scheme, State, total_energy_j, wrap_pi};
 
 /// Half-widths of the goal region, [rad, rad/s] (the reference's `epsilon`).
 pub const GOAL_EPS: [f64; 2] = [0.1, 0.1];

@@ -7,8 +7,7 @@
 //! temperature and error code for 8-byte replies) as the driver reads them.
 
 use super::CliError;
-use crate::actuator::MotorCommand;
-use crate::actuator::MotorSpec;
+use crate::actuator::{MotorCommand, MotorSpec};
 use crate::hardware::decode_reply;
 use crate::hardware::protocol::{encode_command, encode_command_bounded};
 use clap::{Args, Subcommand};

@@ -17,8 +17,7 @@ use super::traits::{ControlError, Controller, Measurement, Output, check_measure
 use crate::planners::PlanError;
 use crate::planners::cost::{CostWeights, Formulation, RefPendulum2, RefPendulum3};
 use crate::planners::ilqr::{Derivatives, Ilqr, IlqrSettings};
-use crate::plant::Scheme;
-use crate::plant::{PendulumParams, State};
+use crate::plant::{PendulumParams, Scheme, State};
 use std::f64::consts::TAU;
 
 /// MPC settings (preset keys in `docs/planners.md`).

@@ -2,18 +2,18 @@
 //! and the AK80-6 emulator behind the CAN codec).
 //!
 //! ```text
-//! τ(t) = clamp(kp·(p_des − p(t)) + kd·(v_des − v(t)) + τ_ff, ±t_max)      in motor mode, else 0
+//! τ(t) = clamp(kp·(p_des − p(t)) + kd·(v_des − v(t)) + τ_ff, ±τ_peak)     in motor mode, else 0
 //! ```
 //! Ben Katz's firmware evaluates this in its current loop (tens of kHz), i.e. continuously
 //! against the moving state, not once per command; so the law is re-evaluated at every stage
 //! of the integrator, in substeps of at most [`MAX_SUBSTEP_S`]. A held-per-substep torque would
 //! under-report what a stiff PD does between two commands — exactly what the torque bound
 //! (`crate::actuator::bound`) must be checked against. The plant is driven with its own clip
-//! removed: the only clamp is the firmware's `±t_max` (`docs/reference.md#can-protocol`).
+//! removed: the only clamp is the motor's peak torque `±τ_peak`, where the drive saturates
+//! (`docs/reference.md#can-protocol`).
 
 use crate::actuator::MotorCommand;
-use crate::plant::Scheme;
-use crate::plant::{PendulumParams, State, rhs};
+use crate::plant::{PendulumParams, Scheme, State, rhs};
 use std::cell::Cell;
 
 /// The longest integration substep, s.
@@ -32,21 +32,21 @@ pub struct Advanced {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Firmware {
     plant: PendulumParams,
-    t_max_nm: f64,
+    peak_nm: f64,
     integrator: Scheme,
 }
 
 impl Firmware {
-    /// `plant` driven by a motor whose firmware clamps at `±t_max_nm`.
-    pub fn new(plant: PendulumParams, t_max_nm: f64, integrator: Scheme) -> Self {
-        Self { plant: PendulumParams { torque_limit_nm: f64::INFINITY, ..plant }, t_max_nm, integrator }
+    /// `plant` driven by a motor that saturates at `±peak_nm`.
+    pub fn new(plant: PendulumParams, peak_nm: f64, integrator: Scheme) -> Self {
+        Self { plant: PendulumParams { torque_limit_nm: f64::INFINITY, ..plant }, peak_nm, integrator }
     }
 
     /// The torque applied at `(pos_rad, vel_rad_s)` (motor frame) under `cmd` (`None`: not in
     /// motor mode).
     #[inline]
     pub fn torque_nm(&self, cmd: Option<&MotorCommand>, pos_rad: f64, vel_rad_s: f64) -> f64 {
-        cmd.map_or(0.0, |c| c.law_torque_nm(pos_rad, vel_rad_s).clamp(-self.t_max_nm, self.t_max_nm))
+        cmd.map_or(0.0, |c| c.law_torque_nm(pos_rad, vel_rad_s).clamp(-self.peak_nm, self.peak_nm))
     }
 
     /// Advance `x` by `dt_s` under `cmd`, plus an external torque `ext_nm` (a kick), in at least

@@ -9,8 +9,8 @@
 //!
 //! Everything here is pure: no I/O, no allocation. Replies are in [`super::reply`].
 
-use crate::actuator::MotorSpec;
 pub use crate::actuator::spec::{CAN_BITRATE_BPS, COMMAND_LEN, worst_case_frame_bits};
+use crate::actuator::{MotorCommand, MotorSpec};
 
 /// Enter motor mode (gate driver on). The stored command is *not* reset by old firmware.
 pub const ENTER_MOTOR_MODE: [u8; 8] = [0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFC];
@@ -63,8 +63,6 @@ impl SpecialFrame {
         }
     }
 }
-
-use crate::actuator::MotorCommand;
 
 /// Largest code of a `bits`-wide field (`2^bits - 1`), `bits` limited to 32.
 fn field_max(bits: u32) -> u32 {

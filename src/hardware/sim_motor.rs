@@ -4,7 +4,7 @@
 //! quantised like the CAN reply and delayed by `reply_delay_ticks` periods), then applies the
 //! firmware's MIT law for the period ([`super::firmware`]: re-evaluated at every integrator
 //! stage, substeps of at most 1 ms and at least the profile's `substeps`, clamped only at the
-//! variant's ±t_max — the plant's own torque limit is *not* applied, so a dry run shows what
+//! variant's peak torque — the plant's own torque limit is *not* applied, so a dry run shows what
 //! the motor would really do). Outside motor mode commands are ignored (τ = 0), as the
 //! firmware does. Every command and enable/disable lands in a shared [`MotorLog`], with the
 //! largest |τ| applied; a [`FaultPlan`] (the emulator's) loses replies or reports an error
@@ -12,8 +12,7 @@
 
 use super::faults::FaultPlan;
 use super::firmware::Firmware;
-use crate::actuator::{HwError, Motor, MotorState};
-use crate::actuator::{MotorCommand, MotorSpec};
+use crate::actuator::{HwError, Motor, MotorCommand, MotorSpec, MotorState};
 use crate::config::Profile;
 use crate::hardware::quantize_reply;
 use crate::plant::State;
@@ -64,12 +63,17 @@ impl MotorLog {
         self.0.lock().unwrap_or_else(PoisonError::into_inner)
     }
     fn push(&self, e: MotorEvent) {
+        self.record(e, 0.0);
+    }
+    /// One event and the peak torque of the period it started (one lock per exchange).
+    fn record(&self, e: MotorEvent, peak_abs_torque_nm: f64) {
         let mut log = self.lock();
         if log.events.len() < MOTOR_LOG_CAPACITY {
             log.events.push(e);
         } else {
             log.not_kept += 1;
         }
+        log.peak_abs_torque_nm = log.peak_abs_torque_nm.max(peak_abs_torque_nm);
     }
     /// Events after the first [`MOTOR_LOG_CAPACITY`], counted but not kept.
     pub fn not_kept(&self) -> u64 {
@@ -211,7 +215,8 @@ impl SimMotor {
         }
     }
 
-    fn advance(&mut self) {
+    /// One period under the held command; returns the largest |τ| applied in it.
+    fn advance(&mut self) -> f64 {
         if let Some((torque_nm, duration_s)) = self.kicks.take() {
             self.kick = Kick { torque_nm, ticks_left: (duration_s / self.period_s).round() as u64 };
         }
@@ -219,8 +224,7 @@ impl SimMotor {
         self.kick.ticks_left = self.kick.ticks_left.saturating_sub(1);
         let a = self.firmware.advance(&self.x, self.active(), 0.0, ext, self.period_s, self.substeps);
         self.x = a.x;
-        let mut log = self.log.lock();
-        log.peak_abs_torque_nm = log.peak_abs_torque_nm.max(a.peak_abs_torque_nm);
+        a.peak_abs_torque_nm
     }
 }
 
@@ -232,7 +236,7 @@ impl Motor for SimMotor {
     }
 
     fn exchange(&mut self, cmd: &MotorCommand) -> Result<MotorState, HwError> {
-        self.log.push(MotorEvent::Command { cmd: *cmd, applied: self.enabled });
+        let event = MotorEvent::Command { cmd: *cmd, applied: self.enabled };
         let now = self.reply_now();
         if self.delayed.is_empty() {
             self.delayed.extend(std::iter::repeat_n(now, self.delay_ticks));
@@ -242,7 +246,8 @@ impl Motor for SimMotor {
         if self.enabled {
             self.cmd = *cmd;
         }
-        self.advance();
+        let peak = self.advance();
+        self.log.record(event, peak);
         self.exchanges += 1;
         let n = self.exchanges;
         if self.faults.reply_lost(n) {

@@ -8,7 +8,7 @@
 //! * `FF…FC` enters motor mode, `FF…FD` leaves it, `FF…FE` sets the zero at the current pose;
 //!   outside motor mode commands are replied to but ignored; the last command is **kept**
 //!   across exit/enter (the old firmware's dangerous habit, which the driver must defuse);
-//! * the motor law `τ = kp·(p_des − p) + kd·(v_des − v) + τ_ff`, clamped to ±t_max, integrated
+//! * the motor law `τ = kp·(p_des − p) + kd·(v_des − v) + τ_ff`, clamped at the motor's peak torque, integrated
 //!   with the plant through the one firmware law of [`crate::hardware::firmware`] (RK4, ≤ 1 ms
 //!   substeps, the law re-evaluated at every stage); the largest |τ| applied is kept
 //!   ([`VirtualMotor::peak_abs_torque_nm`]); replies are quantised by the real encoding and the
@@ -25,12 +25,9 @@ use super::faults::{FaultPlan, every};
 use super::protocol::{SpecialFrame, decode_command};
 use super::reply::encode_reply;
 use super::transport::{CanTransport, Frame};
-use crate::actuator::BusError;
-use crate::actuator::MotorCommand;
-use crate::actuator::MotorSpec;
+use crate::actuator::{BusError, MotorCommand, MotorSpec};
 use crate::hardware::firmware::Firmware;
-use crate::plant::Scheme;
-use crate::plant::{PendulumParams, State};
+use crate::plant::{PendulumParams, Scheme, State};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};

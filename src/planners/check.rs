@@ -6,8 +6,7 @@
 //! the torque column through the simulator's RK4 (zero-order hold at each row's step) from the
 //! first row's state, to show how far the plan is from what the plant really does.
 
-use crate::plant::Scheme;
-use crate::plant::{PendulumParams, State};
+use crate::plant::{PendulumParams, Scheme, State};
 use crate::traj::Trajectory;
 use serde::Serialize;
 

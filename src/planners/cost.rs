@@ -16,8 +16,7 @@
 #![allow(non_snake_case)]
 
 use super::model::PlanModel;
-use crate::plant::Scheme;
-use crate::plant::{PendulumParams, State};
+use crate::plant::{PendulumParams, Scheme, State};
 use nalgebra::{SMatrix, SVector, Vector2};
 
 /// The reference's offset inside every squared term.

@@ -21,8 +21,7 @@
 use super::boxqp::solve_box_qp;
 use super::model::PlanModel;
 use super::{IterRecord, Plan, PlanError, PlanProblem, Planner, SolveInfo, check_range, knots_to_trajectory};
-use crate::plant::Scheme;
-use crate::plant::State;
+use crate::plant::{Scheme, State};
 use nalgebra::{Matrix2, Vector2};
 
 /// Box-FDDP settings (preset keys in `docs/planners.md`; defaults are Crocoddyl's).

@@ -25,8 +25,7 @@
 use super::boxqp::solve_box_qp;
 use super::cost::{CostWeights, Formulation, RefPendulum2, RefPendulum3};
 use super::{IterRecord, Plan, PlanError, PlanProblem, Planner, SolveInfo, check_range, knots_to_trajectory};
-use crate::plant::Scheme;
-use crate::plant::State;
+use crate::plant::{Scheme, State};
 use nalgebra::{SMatrix, SVector};
 
 /// Regulariser schedule of the reference.

@@ -13,8 +13,7 @@
 //! * A first-order thermal estimate of the RMS torque ([`ThermalEstimate`]) warns at 90 % of
 //!   `rms_torque_limit_nm` and trips above it.
 
-use crate::actuator::MotorCommand;
-use crate::actuator::MotorState;
+use crate::actuator::{MotorCommand, MotorState};
 use crate::config::SafetyLimits;
 use crate::telemetry::Fault;
 

@@ -17,13 +17,10 @@ use super::command::Command;
 use super::config::SessionConfig;
 use super::estop::EStopLatch;
 use super::safety::{StopSequence, StopStep, ThermalEstimate, ThermalStatus, check_reply};
-use crate::actuator::MotorCommand;
-use crate::actuator::command_from_output;
-use crate::actuator::{HwError, Motor, MotorState};
+use crate::actuator::{HwError, Motor, MotorCommand, MotorState, command_from_output};
 use crate::controllers::{ControlError, Controller, Measurement};
 use crate::plant::{State, total_energy_j};
-use crate::telemetry::Telemetry;
-use crate::telemetry::{EventKind, Fault, SessionEvent, SessionState};
+use crate::telemetry::{EventKind, Fault, SessionEvent, SessionState, Telemetry};
 use std::collections::VecDeque;
 use std::sync::mpsc::{Receiver, TryRecvError};
 

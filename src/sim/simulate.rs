@@ -15,8 +15,7 @@
 //! mismatch: the controller keeps its own model).
 
 use crate::controllers::{ControlError, Controller, Measurement};
-use crate::plant::Scheme;
-use crate::plant::{PendulumParams, State};
+use crate::plant::{PendulumParams, Scheme, State};
 use thiserror::Error;
 
 /// Inputs of one simulation.

@@ -5,9 +5,7 @@
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use divan::Bencher;
-use pendulum::actuator::Motor;
-use pendulum::actuator::MotorCommand;
-use pendulum::actuator::MotorSpec;
+use pendulum::actuator::{Motor, MotorCommand, MotorSpec};
 use pendulum::hardware::driver::CanMotor;
 use pendulum::hardware::virtual_bus::virtual_bus;
 use pendulum::hardware::virtual_motor::{Clocking, VirtualMotor};

@@ -7,8 +7,7 @@
 use divan::{Bencher, black_box};
 use pendulum::config::Profile;
 use pendulum::controllers::{Measurement, build_controller};
-use pendulum::plant::Scheme;
-use pendulum::plant::{PendulumParams, State};
+use pendulum::plant::{PendulumParams, Scheme, State};
 use pendulum::sim::{NoHooks, SimSpec, simulate};
 
 fn main() {

@@ -8,8 +8,7 @@ use pendulum::analysis::progress::Progress;
 use pendulum::analysis::{BenchConfig, BenchResult, run_benchmark};
 use pendulum::config::Profile;
 use pendulum::controllers::{Controller, ZeroTorque, build_controller};
-use pendulum::plant::Scheme;
-use pendulum::plant::{PendulumParams, State};
+use pendulum::plant::{PendulumParams, Scheme, State};
 use std::f64::consts::PI;
 use std::process::{Command, Output};
 

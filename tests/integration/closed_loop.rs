@@ -4,8 +4,7 @@
 
 use pendulum::config::Profile;
 use pendulum::controllers::build_controller;
-use pendulum::plant::Scheme;
-use pendulum::plant::{State, wrap_pi};
+use pendulum::plant::{Scheme, State, wrap_pi};
 use pendulum::sim::{NoHooks, SimResult, SimSpec, simulate};
 use pendulum::traj::read_csv;
 use std::f64::consts::PI;

@@ -3,8 +3,7 @@
 use crate::repo;
 use pendulum::config::Profile;
 use pendulum::controllers::build_controller;
-use pendulum::plant::Scheme;
-use pendulum::plant::{PendulumParams, State};
+use pendulum::plant::{PendulumParams, Scheme, State};
 use pendulum::sim::{NoHooks, SimSpec, simulate};
 use pendulum::traj::read_csv;
 

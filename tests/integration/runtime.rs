@@ -2,8 +2,7 @@
 //! stop, e-stop latency, fast/paced determinism, and signals delivered to the real binary.
 
 use crate::repo;
-use pendulum::actuator::MotorCommand;
-use pendulum::actuator::{HwError, Motor, MotorState};
+use pendulum::actuator::{HwError, Motor, MotorCommand, MotorState};
 use pendulum::config::Profile;
 use pendulum::controllers::{ControlError, Controller, Measurement, Output, ZeroTorque};
 use pendulum::hardware::faults::FaultPlan;

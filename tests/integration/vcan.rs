@@ -3,9 +3,7 @@
 //! with `--ignored`; the inner tests talk to `pendulum virtual-motor` over `vcan0`.
 //! Without the VM tooling the outer test fails, unless opted out (`crate::tools`).
 
-use pendulum::actuator::Motor;
-use pendulum::actuator::MotorCommand;
-use pendulum::actuator::MotorSpec;
+use pendulum::actuator::{Motor, MotorCommand, MotorSpec};
 use pendulum::hardware::driver::CanMotor;
 use pendulum::hardware::socketcan_bus::SocketCanBus;
 use std::process::{Child, Command, Stdio};
