@@ -5,17 +5,17 @@
 //! NaN/inf anywhere is refused, and the feed-forward torque is clamped to the torque limit.
 //! What the firmware's PD adds is bounded afterwards by [`super::TorqueEnvelope::shape`].
 
-use super::MotorCommand;
+use super::{MotorCommand, TorqueLimit};
 
 /// Motor-side gains used for controllers that ask for a position or velocity.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CommandGains {
     /// kp, N·m/rad.
     pub kp: f64,
     /// kd, N·m·s/rad.
     pub kd: f64,
-    /// Torque clamp, N·m.
-    pub torque_limit_nm: f64,
+    /// The torque limit the feed-forward is clamped to.
+    pub torque_limit: TorqueLimit,
 }
 
 /// A controller output with NaN or ±inf in it.
@@ -37,7 +37,7 @@ pub fn command_from_output(
     }
     let (pos_rad, kp) = pos_rad.map_or((0.0, 0.0), |p| (p, g.kp));
     let (vel_rad_s, kd) = vel_rad_s.map_or((0.0, 0.0), |v| (v, g.kd));
-    let torque_nm = torque_nm.unwrap_or(0.0).clamp(-g.torque_limit_nm, g.torque_limit_nm);
+    let torque_nm = g.torque_limit.clamp(torque_nm.unwrap_or(0.0));
     Ok(MotorCommand { pos_rad, vel_rad_s, kp, kd, torque_nm })
 }
 
@@ -47,7 +47,7 @@ mod tests {
 
     #[test]
     fn outputs_become_clamped_commands() {
-        let g = CommandGains { kp: 3.0, kd: 0.2, torque_limit_nm: 2.5 };
+        let g = CommandGains { kp: 3.0, kd: 0.2, torque_limit: TorqueLimit::new(2.5) };
         let c = command_from_output(None, None, Some(9.0), &g).unwrap();
         assert_eq!(c, MotorCommand { torque_nm: 2.5, ..MotorCommand::ZERO });
         assert_eq!(

@@ -33,7 +33,7 @@ use super::mt19937::Mt19937;
 use super::npmath::mean;
 use super::progress::Progress;
 use crate::controllers::Controller;
-use crate::plant::{PendulumParams, State};
+use crate::plant::{ReferencePlant, State};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::sync::Mutex;
@@ -52,8 +52,8 @@ pub type ControllerFactory<'a> = dyn Fn() -> Result<Box<dyn Controller>, String>
 /// Settings of one benchmark.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BenchConfig {
-    /// The simulated plant.
-    pub plant: PendulumParams,
+    /// The simulated plant (the reference model with its torque clip).
+    pub plant: ReferencePlant,
     /// Step, s.
     pub dt_s: f64,
     /// Duration of a run, s.
@@ -89,7 +89,7 @@ pub enum BenchError {
 
 impl BenchConfig {
     /// The reference example's setup: dt 0.01 s, max time 10 s, 100 iterations, seed 0.
-    pub fn reference(plant: PendulumParams) -> Self {
+    pub fn reference(plant: ReferencePlant) -> Self {
         Self { plant, dt_s: 0.01, max_time_s: 10.0, iterations: 100, seed: 0, stay: true, speed: true }
     }
 
@@ -115,7 +115,7 @@ impl BenchConfig {
         RunSetup { plant: self.plant, dt_s: self.dt_s, max_time_s: self.max_time_s }
     }
 
-    fn episode(&self, plant: PendulumParams, x0: State, limit_s: f64, clip_nm: f64) -> EpisodeSpec {
+    fn episode(&self, plant: ReferencePlant, x0: State, limit_s: f64, clip_nm: f64) -> EpisodeSpec {
         EpisodeSpec { plant, x0, dt_s: self.dt_s, limit_s, clip_nm, stop_at_touch: !self.stay }
     }
 
@@ -279,7 +279,7 @@ fn robustness_then_sensitivity(cfg: &BenchConfig, pool: &Pool<'_>, rng: &mut Mt1
             })
             .collect::<Vec<_>>()
     })?;
-    let plants: Vec<PendulumParams> = (0..cfg.iterations).map(|_| modified_plant(&cfg.plant, || rng.rand())).collect();
+    let plants: Vec<ReferencePlant> = (0..cfg.iterations).map(|_| modified_plant(&cfg.plant, || rng.rand())).collect();
     let sens = par_runs(pool, plants.len(), progress, |i, c| {
         episode(&cfg.episode(plants[i], State::DOWN, cfg.max_time_s, f64::INFINITY), c, &mut |_, _| 0.0)
     })?;

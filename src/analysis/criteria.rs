@@ -25,7 +25,7 @@
 
 use super::npmath::diff_std;
 use crate::controllers::{Controller, Measurement};
-use crate::plant::{PendulumParams, Scheme, State, total_energy_j, wrap_pi};
+use crate::plant::{PendulumParams, ReferencePlant, Scheme, State, total_energy_j, wrap_pi};
 
 /// Half-widths of the goal region, [rad, rad/s] (the reference's `epsilon`).
 pub const GOAL_EPS: [f64; 2] = [0.1, 0.1];
@@ -101,7 +101,7 @@ pub struct RegularOutcome {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunSetup {
     /// The simulated plant (its torque limit clips inside the dynamics).
-    pub plant: PendulumParams,
+    pub plant: ReferencePlant,
     /// Step, s.
     pub dt_s: f64,
     /// Duration of a run, s (`max_time`).
@@ -126,9 +126,9 @@ pub fn regular_execution(setup: &RunSetup, c: &mut dyn Controller) -> RegularOut
             break;
         };
         taus.push(tau);
-        let free = Scheme::Rk4.step(p, &x, 0.0, setup.dt_s);
-        let next = Scheme::Rk4.step(p, &x, tau, setup.dt_s);
-        out.energy_j += (total_energy_j(p, &next) - total_energy_j(p, &free)).abs();
+        let free = p.step(Scheme::Rk4, &x, 0.0, setup.dt_s);
+        let next = p.step(Scheme::Rk4, &x, tau, setup.dt_s);
+        out.energy_j += (total_energy_j(&p.params, &next) - total_energy_j(&p.params, &free)).abs();
         out.run.goal.observe(t, &next);
         out.run.steps += 1;
         x = next;
@@ -142,7 +142,7 @@ pub fn regular_execution(setup: &RunSetup, c: &mut dyn Controller) -> RegularOut
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EpisodeSpec {
     /// Plant to integrate (the sensitivity check passes a modified one).
-    pub plant: PendulumParams,
+    pub plant: ReferencePlant,
     /// Start state.
     pub x0: State,
     /// Step, s.
@@ -168,7 +168,7 @@ pub fn episode(spec: &EpisodeSpec, c: &mut dyn Controller, push: &mut dyn FnMut(
             break;
         };
         let applied = tau.clamp(-spec.clip_nm, spec.clip_nm) + push(t, out.goal.touch_s.is_some());
-        let next = Scheme::Rk4.step(&spec.plant, &x, applied, spec.dt_s);
+        let next = spec.plant.step(Scheme::Rk4, &x, applied, spec.dt_s);
         out.goal.observe(t, &next);
         out.steps += 1;
         x = next;
@@ -233,7 +233,11 @@ pub fn modify_parameter(p: f64, mut draw: impl FnMut() -> f64) -> f64 {
 
 /// The sensitivity check's plant: m, l, b, F_c and I each modified (in that order, 10 draws);
 /// gravity and torque limit unchanged.
-pub fn modified_plant(base: &PendulumParams, mut draw: impl FnMut() -> f64) -> PendulumParams {
+pub fn modified_plant(base: &ReferencePlant, mut draw: impl FnMut() -> f64) -> ReferencePlant {
+    ReferencePlant { params: modified_params(&base.params, &mut draw), ..*base }
+}
+
+fn modified_params(base: &PendulumParams, mut draw: impl FnMut() -> f64) -> PendulumParams {
     let mass_kg = modify_parameter(base.mass_kg, &mut draw);
     let length_m = modify_parameter(base.length_m, &mut draw);
     let damping_nms = modify_parameter(base.damping_nms, &mut draw);

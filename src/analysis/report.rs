@@ -87,7 +87,7 @@ pub struct BenchReport {
 
 fn settings_pairs(r: &BenchReport) -> Vec<(&'static str, toml::Value)> {
     let c = &r.config;
-    let p = &c.plant;
+    let p = &c.plant.params;
     let f = toml::Value::Float;
     vec![
         ("profile", toml::Value::String(r.profile.clone())),
@@ -104,7 +104,7 @@ fn settings_pairs(r: &BenchReport) -> Vec<(&'static str, toml::Value)> {
         ("coulomb_nm", f(p.coulomb_nm)),
         ("gravity_m_s2", f(p.gravity_m_s2)),
         ("inertia_kgm2", f(p.inertia_kgm2)),
-        ("torque_limit_nm", f(p.torque_limit_nm)),
+        ("torque_limit_nm", f(c.plant.torque_limit_nm)),
     ]
 }
 

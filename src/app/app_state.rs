@@ -57,7 +57,7 @@ impl ProfileSummary {
             length_m: p.pendulum.length_m,
             damping_nms: p.pendulum.damping_nms,
             coulomb_nm: p.pendulum.coulomb_nm,
-            torque_limit_nm: p.pendulum.torque_limit_nm,
+            torque_limit_nm: p.torque_limit.nm(),
             max_velocity_rad_s: p.safety.max_velocity_rad_s,
             max_position_rad: p.safety.max_position_rad,
             rate_hz: p.loop_.rate_hz,

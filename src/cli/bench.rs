@@ -72,10 +72,10 @@ pub fn preset_factory(arg: &str, profile: &Profile) -> Result<PresetFactory, Cli
     }
     let path = resolve_preset(arg, None).map_err(CliError::input)?;
     let preset = Preset::load(&path).map_err(CliError::input)?;
-    let model = profile.pendulum;
-    build_from_preset(&preset, &model, 0).map_err(CliError::input)?;
+    let (model, limit) = (profile.pendulum, profile.torque_limit);
+    build_from_preset(&preset, &model, limit, 0).map_err(CliError::input)?;
     let name = if arg.contains('/') || arg.ends_with(".toml") { stem(&path) } else { arg.to_string() };
-    let make = move || build_from_preset(&preset, &model, 0).map_err(|e| e.to_string());
+    let make = move || build_from_preset(&preset, &model, limit, 0).map_err(|e| e.to_string());
     Ok(PresetFactory { name, make: Box::new(make) })
 }
 
@@ -90,7 +90,7 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode, CliError> {
     let profile = a.profile.load()?;
     let factories = a.presets.iter().map(|p| preset_factory(p, &profile)).collect::<Result<Vec<_>, _>>()?;
     let cfg = BenchConfig {
-        plant: profile.pendulum,
+        plant: profile.reference_plant(),
         dt_s: a.dt,
         max_time_s: a.max_time,
         iterations: a.iterations as usize,

@@ -48,7 +48,7 @@ fn plan(preset: &str, profile: &Profile, tx: &Sender<PlanMsg>) -> Result<Arc<Tra
 /// A TVLQR controller following a planned trajectory (Q diag(10, 1), R 2, Q_f from the LQR).
 pub fn tvlqr_along(profile: &Profile, traj: Arc<Trajectory>) -> Result<Box<dyn Controller>, String> {
     let w = TvlqrWeights { q_diag: [10.0, 1.0], r: 2.0, qf_diag: None };
-    let mut c = Tvlqr::new(profile.pendulum, traj, w).map_err(|e| e.to_string())?;
+    let mut c = Tvlqr::new(profile.pendulum, profile.torque_limit, traj, w).map_err(|e| e.to_string())?;
     c.set_goal(&crate::plant::State::UPRIGHT);
     Ok(Box::new(c))
 }

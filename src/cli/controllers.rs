@@ -26,10 +26,9 @@ pub fn run(a: &ControllersArgs) -> Result<ExitCode, CliError> {
     outln!("{:<32} {:<20} {:<12} zero torque", "none", "none", "built in");
     for found in crate::bundle::catalogue("controllers", "toml") {
         let source = found.origin.as_str();
-        match Preset::load(&found.path)
-            .map_err(|e| e.to_string())
-            .and_then(|p| build_from_preset(&p, &profile.pendulum, 0).map(|_| p).map_err(|e| e.to_string()))
-        {
+        match Preset::load(&found.path).map_err(|e| e.to_string()).and_then(|p| {
+            build_from_preset(&p, &profile.pendulum, profile.torque_limit, 0).map(|_| p).map_err(|e| e.to_string())
+        }) {
             Ok(p) => outln!("{:<32} {:<20} {source:<12} {}", p.name, p.kind.as_str(), p.description),
             Err(e) => {
                 bad += 1;

@@ -95,7 +95,7 @@ pub fn run(a: &LeaderboardArgs) -> Result<ExitCode, CliError> {
         seed: a.seed,
         stay: false,
         speed: false,
-        ..BenchConfig::reference(profile.pendulum)
+        ..BenchConfig::reference(profile.reference_plant())
     };
     std::fs::create_dir_all(&a.out_dir).map_err(|e| CliError::Failed(format!("{}: {e}", a.out_dir.display())))?;
     let mut sim = Vec::new();
@@ -134,7 +134,7 @@ fn swingup(profile: &Profile, c: &mut dyn crate::controllers::Controller) -> Res
     let (dt, tf) = (0.01, 10.0);
     let steps = (tf / dt) as usize;
     let spec = SimSpec { t0_s: 0.0, tf_s: (steps as f64 - 0.5) * dt, dt_s: dt, integrator: Scheme::Rk4 };
-    let r = simulate(&profile.pendulum, State::DOWN, &spec, c, &mut NoHooks).map_err(CliError::failed)?;
+    let r = simulate(&profile.reference_plant(), State::DOWN, &spec, c, &mut NoHooks).map_err(CliError::failed)?;
     super::sim::to_trajectory(&r)
 }
 

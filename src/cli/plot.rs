@@ -101,8 +101,8 @@ pub fn run(a: &PlotArgs) -> Result<ExitCode, CliError> {
             let n = *resolution as usize;
             let grid = policy_grid(c.as_mut(), n, n, *vel_max);
             let out = out.clone().unwrap_or_else(|| PathBuf::from(format!("policy_{}.png", f.name)));
-            let title = format!("policy of '{}' (τmax {} N·m, t = 0)", f.name, profile.pendulum.torque_limit_nm);
-            plot_policy(&grid, profile.pendulum.torque_limit_nm, &title, &out).map_err(plot_err)?;
+            let title = format!("policy of '{}' (τmax {} N·m, t = 0)", f.name, profile.torque_limit.nm());
+            plot_policy(&grid, profile.torque_limit.nm(), &title, &out).map_err(plot_err)?;
             out
         }
         PlotKind::Bench { files, out } => {

@@ -64,7 +64,8 @@ pub fn run(a: &SimArgs) -> Result<ExitCode, CliError> {
     let x0 = a.x0.unwrap_or(profile.sim.x0);
     let spec =
         SimSpec { t0_s: 0.0, tf_s: a.tf, dt_s: a.dt, integrator: a.integrator.unwrap_or(profile.sim.integrator) };
-    let result = simulate(&profile.pendulum, x0, &spec, controller.as_mut(), &mut NoHooks).map_err(CliError::failed)?;
+    let result =
+        simulate(&profile.reference_plant(), x0, &spec, controller.as_mut(), &mut NoHooks).map_err(CliError::failed)?;
     if let Some(path) = &a.out {
         let traj = to_trajectory(&result)?;
         write_atomic_with(path, |tmp| write_csv(tmp, &traj))?;

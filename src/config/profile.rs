@@ -7,9 +7,9 @@ use super::error::ConfigError;
 use super::overrides::Override;
 use super::raw::{Field, RawProfile};
 use super::source::SourceText;
-use crate::actuator::TorqueEnvelope;
 use crate::actuator::spec::MotorSpec;
-use crate::plant::{PendulumParams, Scheme, State};
+use crate::actuator::{TorqueEnvelope, TorqueLimit};
+use crate::plant::{PendulumParams, ReferencePlant, Scheme, State};
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 use std::collections::HashMap;
@@ -129,6 +129,10 @@ pub struct Profile {
     pub description: String,
     /// The pendulum model (controllers' model; the simulated plant by default).
     pub pendulum: PendulumParams,
+    /// The actuator's torque limit (`[pendulum] torque_limit_nm`): the controllers' clamp, the
+    /// motor loop's bound and the simulated plant's clip.
+    #[serde(rename = "torque_limit_nm")]
+    pub torque_limit: TorqueLimit,
     /// The inertia as written (None = m·l²).
     pub inertia_given_kgm2: Option<f64>,
     /// Motor.
@@ -212,6 +216,12 @@ impl Profile {
         digest.iter().take(8).map(|b| format!("{b:02x}")).collect()
     }
 
+    /// The plant the offline simulator and the benchmark integrate: the pendulum with the
+    /// profile's torque limit as its clip (the reference's `PendulumPlant(torque_limit=…)`).
+    pub fn reference_plant(&self) -> ReferencePlant {
+        ReferencePlant::new(self.pendulum, self.torque_limit.nm())
+    }
+
     /// The motor variant's spec.
     pub fn motor_spec(&self) -> Option<&'static MotorSpec> {
         MotorSpec::by_name(&self.motor.model)
@@ -222,12 +232,13 @@ impl Profile {
     pub fn torque_envelope(&self) -> TorqueEnvelope {
         // A validated profile always names a shipped variant; the fallback only avoids a panic.
         let spec = self.motor_spec().unwrap_or(&MotorSpec::all()[0]);
-        envelope(&self.pendulum, &self.loop_, &self.safety, &self.sim, &self.motor, spec)
+        envelope(&self.pendulum, self.torque_limit, &self.loop_, &self.safety, &self.sim, &self.motor, spec)
     }
 }
 
 fn envelope(
     p: &PendulumParams,
+    limit: TorqueLimit,
     loop_: &LoopConfig,
     safety: &SafetyLimits,
     sim: &SimMotorConfig,
@@ -235,7 +246,7 @@ fn envelope(
     spec: &MotorSpec,
 ) -> TorqueEnvelope {
     TorqueEnvelope {
-        limit_nm: p.torque_limit_nm,
+        limit_nm: limit.nm(),
         mgl_nm: p.mgl(),
         inertia_kgm2: p.inertia_kgm2,
         damping_nms: p.damping_nms,
@@ -254,16 +265,23 @@ fn envelope(
 
 fn validate(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<Profile, ConfigError> {
     let motor_spec = validate_model(ctx, raw)?;
-    let (pendulum, inertia_given_kgm2) = validate_pendulum(ctx, raw, motor_spec)?;
+    let (pendulum, inertia_given_kgm2, torque_limit) = validate_pendulum(ctx, raw, motor_spec)?;
     let motor = validate_motor(ctx, raw, motor_spec)?;
     let loop_ = validate_loop(ctx, raw, motor_spec)?;
     let safety = validate_safety(ctx, raw, motor_spec)?;
     let sim = validate_sim(ctx, raw)?;
-    validate_gains(ctx, raw, &envelope(&pendulum, &loop_, &safety, &sim, &motor, motor_spec), &motor, &safety)?;
+    validate_gains(
+        ctx,
+        raw,
+        &envelope(&pendulum, torque_limit, &loop_, &safety, &sim, &motor, motor_spec),
+        &motor,
+        &safety,
+    )?;
     Ok(Profile {
         name: super::check::text(ctx, "name", &raw.name)?.unwrap_or_else(|| "unnamed".to_string()),
         description: super::check::text(ctx, "description", &raw.description)?.unwrap_or_default(),
         pendulum,
+        torque_limit,
         inertia_given_kgm2,
         motor,
         loop_,
@@ -304,7 +322,7 @@ fn validate_pendulum(
     ctx: &Ctx<'_>,
     raw: &RawProfile,
     spec: &MotorSpec,
-) -> Result<(PendulumParams, Option<f64>), ConfigError> {
+) -> Result<(PendulumParams, Option<f64>, TorqueLimit), ConfigError> {
     let p = &raw.pendulum;
     let num = |field: &str, f: &Option<Field<f64>>, lo: Bound, hi: Bound, unit: &str| {
         let name = format!("pendulum.{field}");
@@ -354,7 +372,7 @@ fn validate_pendulum(
             None
         }
     };
-    Ok((PendulumParams::new(mass, length, damping, coulomb, gravity, inertia, limit), inertia))
+    Ok((PendulumParams::new(mass, length, damping, coulomb, gravity, inertia), inertia, TorqueLimit::new(limit)))
 }
 
 fn validate_motor(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<MotorConfig, ConfigError> {

@@ -17,6 +17,7 @@ use super::pid::Pid;
 use super::riccati::RiccatiError;
 use super::traits::{Controller, ZeroTorque};
 use super::tvlqr::Tvlqr;
+use crate::actuator::TorqueLimit;
 use crate::config::{ConfigError, Profile};
 use crate::controllers::preset::{Preset, PresetSpec};
 use crate::plant::{PendulumParams, State};
@@ -63,7 +64,7 @@ pub enum BuildError {
         /// Preset file.
         path: String,
         /// The values.
-        source: crate::plant::LimitAbove,
+        source: crate::actuator::LimitAbove,
     },
     /// The MPC's solver could not be set up.
     #[error("preset '{preset}': {reason}")]
@@ -125,7 +126,7 @@ pub fn build_controller(
     }
     let path = resolve_preset(name_or_path, None)?;
     let preset = Preset::load(&path)?;
-    let c = build_from_preset(&preset, &profile.pendulum, 0)?;
+    let c = build_from_preset(&preset, &profile.pendulum, profile.torque_limit, 0)?;
     Ok((c, Some(preset)))
 }
 
@@ -133,17 +134,20 @@ fn load_traj(preset: &Preset, path: &Path) -> Result<Arc<Trajectory>, BuildError
     read_csv(path).map(Arc::new).map_err(|source| BuildError::Trajectory { preset: preset.name.clone(), source })
 }
 
-/// Build a controller from a validated preset with the model `model`.
+/// Build a controller from a validated preset with the model `model` and the profile's torque
+/// limit `limit` (the preset's `torque_limit_nm` may lower it).
 pub fn build_from_preset(
     preset: &Preset,
     model: &PendulumParams,
+    limit: TorqueLimit,
     depth: u32,
 ) -> Result<Box<dyn Controller>, BuildError> {
     if depth > 4 {
         return Err(BuildError::TooDeep(preset.name.clone()));
     }
-    let p = model
-        .with_lower_limit(preset.torque_limit_nm)
+    let p = *model;
+    let limit = limit
+        .lowered(preset.torque_limit_nm)
         .map_err(|source| BuildError::TorqueLimit { path: preset.path.display().to_string(), source })?;
     let riccati = |source| BuildError::Riccati { preset: preset.name.clone(), source };
     let mut c: Box<dyn Controller> = match &preset.spec {
@@ -154,27 +158,28 @@ pub fn build_from_preset(
             Box::new(Pid::new(load_traj(preset, trajectory)?, *playback, *gains))
         }
         PresetSpec::Tvlqr { trajectory, weights } => {
-            Box::new(Tvlqr::new(p, load_traj(preset, trajectory)?, *weights).map_err(riccati)?)
+            Box::new(Tvlqr::new(p, limit, load_traj(preset, trajectory)?, *weights).map_err(riccati)?)
         }
         PresetSpec::GravityCompensation => Box::new(GravityCompensation::new(&p)),
-        PresetSpec::EnergyShaping { k } => Box::new(EnergyShaping::new(p, *k)),
-        PresetSpec::Lqr { weights } => Box::new(Lqr::new(p, *weights).map_err(riccati)?),
-        PresetSpec::EnergyShapingLqr { k, lqr } => {
-            Box::new(EnergyShapingLqr::new(EnergyShaping::new(p, *k), Lqr::new(p, *lqr).map_err(riccati)?))
-        }
+        PresetSpec::EnergyShaping { k } => Box::new(EnergyShaping::new(p, limit, *k)),
+        PresetSpec::Lqr { weights } => Box::new(Lqr::new(p, limit, *weights).map_err(riccati)?),
+        PresetSpec::EnergyShapingLqr { k, lqr } => Box::new(EnergyShapingLqr::new(
+            EnergyShaping::new(p, limit, *k),
+            Lqr::new(p, limit, *lqr).map_err(riccati)?,
+        )),
         PresetSpec::OpenLoopLqr { trajectory, playback, lqr } => Box::new(OpenLoopLqr::new(
             OpenLoop::new(load_traj(preset, trajectory)?, *playback),
-            Lqr::new(p, *lqr).map_err(riccati)?,
+            Lqr::new(p, limit, *lqr).map_err(riccati)?,
         )),
         PresetSpec::IlqrMpc { settings } => Box::new(
-            super::ilqr_mpc::IlqrMpc::new(&p, *settings)
+            super::ilqr_mpc::IlqrMpc::new(&p, limit, *settings)
                 .map_err(|e| BuildError::Planner { preset: preset.name.clone(), reason: e.to_string() })?,
         ),
         PresetSpec::Combined { first, second, to_b, to_a, compute_both } => {
             let dir = preset.path.parent();
             let sub = |name: &str| -> Result<Box<dyn Controller>, BuildError> {
                 let sp = Preset::load(&resolve_preset(name, dir)?)?;
-                build_from_preset(&sp, &p, depth + 1)
+                build_from_preset(&sp, &p, limit, depth + 1)
             };
             Box::new(Combined::new(sub(first)?, sub(second)?, *to_b, *to_a, *compute_both))
         }

@@ -14,6 +14,7 @@
 //! separate solver thread with an expiry is not implemented.
 
 use super::traits::{ControlError, Controller, Measurement, Output, check_measurement, finite_torque};
+use crate::actuator::TorqueLimit;
 use crate::planners::PlanError;
 use crate::planners::cost::{CostWeights, Formulation, RefPendulum2, RefPendulum3};
 use crate::planners::ilqr::{Derivatives, Ilqr, IlqrSettings};
@@ -92,14 +93,14 @@ enum Solver {
 #[derive(Debug, Clone)]
 pub struct IlqrMpc {
     settings: IlqrMpcSettings,
-    torque_limit_nm: f64,
+    limit: TorqueLimit,
     solver: Solver,
     goal: State,
 }
 
 impl IlqrMpc {
-    /// An MPC for the model `params` (its torque limit bounds the controls).
-    pub fn new(params: &PendulumParams, s: IlqrMpcSettings) -> Result<Self, PlanError> {
+    /// An MPC for the model `params`; `limit` bounds the planned controls and the output.
+    pub fn new(params: &PendulumParams, limit: TorqueLimit, s: IlqrMpcSettings) -> Result<Self, PlanError> {
         let ilqr = IlqrSettings {
             n: s.n,
             max_iter: s.max_iter,
@@ -109,19 +110,18 @@ impl IlqrMpc {
             derivatives: s.derivatives,
             init_torque_nm: 1e-4,
         };
-        let tl = params.torque_limit_nm;
         let solver = match s.n_x {
             2 => Solver::Two(Box::new(Ilqr::new(
                 RefPendulum2::new(params, s.scheme, s.dt_s, s.weights),
                 ilqr,
                 &State::DOWN,
-                tl,
+                limit,
             )?)),
             3 => Solver::Three(Box::new(Ilqr::new(
                 RefPendulum3::new(params, s.scheme, s.dt_s, s.weights),
                 ilqr,
                 &State::DOWN,
-                tl,
+                limit,
             )?)),
             n => {
                 return Err(PlanError::BadSetting {
@@ -131,7 +131,7 @@ impl IlqrMpc {
                 });
             }
         };
-        Ok(Self { settings: s, torque_limit_nm: tl, solver, goal: State::UPRIGHT })
+        Ok(Self { settings: s, limit, solver, goal: State::UPRIGHT })
     }
 
     /// The planned controls of the current horizon.
@@ -204,7 +204,6 @@ impl Controller for IlqrMpc {
         let u = self
             .update(&State::new(m.pos_rad, m.vel_rad_s))
             .map_err(|_| ControlError::Failed { controller: "ilqr_mpc", reason: "the iLQR iterate diverged" })?;
-        let tl = self.torque_limit_nm;
-        Ok(Output::torque(finite_torque("ilqr_mpc", u)?.clamp(-tl, tl)))
+        Ok(Output::torque(self.limit.clamp(finite_torque("ilqr_mpc", u)?)))
     }
 }

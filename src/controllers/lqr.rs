@@ -15,6 +15,7 @@
 
 use super::riccati::{Care, RiccatiError, solve_care};
 use super::traits::{ControlError, Controller, Measurement, Output, check_measurement, finite_torque};
+use crate::actuator::TorqueLimit;
 use crate::plant::angle::sign0;
 use crate::plant::{PendulumParams, State, linearize, wrap_pi};
 use nalgebra::{Matrix2, RowVector2};
@@ -42,20 +43,22 @@ impl Default for LqrWeights {
 #[derive(Debug, Clone)]
 pub struct Lqr {
     params: PendulumParams,
+    limit: TorqueLimit,
     weights: LqrWeights,
     goal: State,
     care: Care,
 }
 
 impl Lqr {
-    /// An LQR for the upright goal of `params` (the controller's model).
-    pub fn new(params: PendulumParams, weights: LqrWeights) -> Result<Self, RiccatiError> {
+    /// An LQR for the upright goal of `params` (the controller's model), its output limited
+    /// to `limit`.
+    pub fn new(params: PendulumParams, limit: TorqueLimit, weights: LqrWeights) -> Result<Self, RiccatiError> {
         let care = Self::solve(&params, &weights, &State::UPRIGHT)?;
-        Ok(Self { params, weights, goal: State::UPRIGHT, care })
+        Ok(Self { params, limit, weights, goal: State::UPRIGHT, care })
     }
 
     fn solve(p: &PendulumParams, w: &LqrWeights, goal: &State) -> Result<Care, RiccatiError> {
-        let (A, B) = linearize(&PendulumParams { torque_limit_nm: f64::INFINITY, ..*p }, goal, 0.0);
+        let (A, B) = linearize(p, goal);
         solve_care(&A, &B, &Matrix2::new(w.q_diag[0], 0.0, 0.0, w.q_diag[1]), w.r)
     }
 
@@ -86,9 +89,8 @@ impl Lqr {
         let d = self.delta(pos_rad, vel_rad_s);
         let K = &self.care.K;
         let u = -(K[0] * d[0] + K[1] * d[1]) + sign0(vel_rad_s) * self.params.coulomb_nm;
-        let tl = self.params.torque_limit_nm;
         if self.weights.clip {
-            return Some(u.clamp(-tl, tl));
+            return Some(self.limit.clamp(u));
         }
         match self.weights.rho {
             Some(rho) => {
@@ -96,7 +98,7 @@ impl Lqr {
                 let v = S[(0, 0)] * d[0] * d[0] + 2.0 * S[(0, 1)] * d[0] * d[1] + S[(1, 1)] * d[1] * d[1];
                 (v <= rho).then_some(u)
             }
-            None => (u.abs() <= tl).then_some(u),
+            None => (u.abs() <= self.limit.nm()).then_some(u),
         }
     }
 }
@@ -129,7 +131,7 @@ mod tests {
     #[test]
     fn no_output_beyond_the_torque_limit() {
         let p = PendulumParams::reference_benchmark();
-        let mut c = Lqr::new(p, LqrWeights::default()).unwrap();
+        let mut c = Lqr::new(p, TorqueLimit::new(2.5), LqrWeights::default()).unwrap();
         let near = c.control(&Measurement { pos_rad: PI - 0.05, ..Default::default() }).unwrap();
         assert!(near.torque_nm.is_some_and(|u| u > 0.0), "pushes back toward π");
         let far = c.control(&Measurement { pos_rad: PI - 1.0, ..Default::default() }).unwrap();
@@ -142,16 +144,17 @@ mod tests {
     #[test]
     fn rho_and_clip_modes() {
         let p = PendulumParams::reference_benchmark();
-        let rho = Lqr::new(p, LqrWeights { rho: Some(0.5), ..Default::default() }).unwrap();
+        let rho = Lqr::new(p, TorqueLimit::new(2.5), LqrWeights { rho: Some(0.5), ..Default::default() }).unwrap();
         assert!(rho.compute(PI + 0.01, 0.0).is_some());
         assert!(rho.compute(PI + 0.5, 0.0).is_none());
-        let clip = Lqr::new(p, LqrWeights { clip: true, ..Default::default() }).unwrap();
+        let clip = Lqr::new(p, TorqueLimit::new(2.5), LqrWeights { clip: true, ..Default::default() }).unwrap();
         assert_eq!(clip.compute(PI - 1.5, 0.0), Some(2.5));
     }
 
     #[test]
     fn rejects_nan_measurements() {
-        let mut c = Lqr::new(PendulumParams::reference_benchmark(), LqrWeights::default()).unwrap();
+        let mut c =
+            Lqr::new(PendulumParams::reference_benchmark(), TorqueLimit::new(2.5), LqrWeights::default()).unwrap();
         assert!(c.control(&Measurement { pos_rad: f64::NAN, ..Default::default() }).is_err());
     }
 }

@@ -162,7 +162,7 @@ mod tests {
     use crate::plant::{PendulumParams, State, linearize};
 
     fn upright(p: &PendulumParams) -> (Matrix2<f64>, Vector2<f64>) {
-        linearize(p, &State::UPRIGHT, 0.0)
+        linearize(p, &State::UPRIGHT)
     }
 
     #[test]
@@ -173,7 +173,7 @@ mod tests {
             (1.0, 0.5, 0.1, Some(0.139625), 10.0, 1.0, 1.0),
             (0.6755, 0.5, 0.35, None, 3.0, 0.5, 2.0),
         ] {
-            let p = PendulumParams::new(m, l, b, 0.0, 9.81, i, f64::INFINITY);
+            let p = PendulumParams::new(m, l, b, 0.0, 9.81, i);
             let (A, B) = upright(&p);
             let care = solve_care(&A, &B, &Matrix2::new(q1, 0.0, 0.0, q2), r).unwrap();
             let mgl = p.mgl();
@@ -186,7 +186,7 @@ mod tests {
     #[test]
     fn matches_the_published_pendulum_gain() {
         // `docs/reference.md#lqr`: m 0.5, l 0.5, b 0.1, Q diag(10, 1), R 1 → K = [6.45434, 1.51975]
-        let p = PendulumParams::new(0.5, 0.5, 0.1, 0.0, 9.81, None, f64::INFINITY);
+        let p = PendulumParams::new(0.5, 0.5, 0.1, 0.0, 9.81, None);
         let (A, B) = upright(&p);
         let care = solve_care(&A, &B, &Matrix2::new(10.0, 0.0, 0.0, 1.0), 1.0).unwrap();
         assert!((care.K[0] - 6.45434).abs() < 1e-5 && (care.K[1] - 1.51975).abs() < 1e-5, "{}", care.K);

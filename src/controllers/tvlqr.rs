@@ -25,6 +25,7 @@ use super::lqr::{Lqr, LqrWeights};
 use super::playback::{Follower, Playback};
 use super::riccati::{RiccatiError, riccati_rk4_step};
 use super::traits::{ControlError, Controller, Measurement, Output, check_measurement, finite_torque};
+use crate::actuator::TorqueLimit;
 use crate::plant::{PendulumParams, State, linearize, wrap_pi};
 use crate::traj::Trajectory;
 use nalgebra::{Matrix2, Vector2};
@@ -44,7 +45,7 @@ pub struct TvlqrWeights {
 /// The TVLQR controller.
 #[derive(Debug, Clone)]
 pub struct Tvlqr {
-    params: PendulumParams,
+    limit: TorqueLimit,
     follower: Follower,
     gains: Vec<[f64; 2]>,
     s_knots: Vec<Matrix2<f64>>,
@@ -52,15 +53,21 @@ pub struct Tvlqr {
 }
 
 impl Tvlqr {
-    /// Solve the Riccati equation along `traj` (always indexed by time).
-    pub fn new(params: PendulumParams, traj: Arc<Trajectory>, w: TvlqrWeights) -> Result<Self, RiccatiError> {
-        let goal_lqr = Lqr::new(params, LqrWeights { q_diag: w.q_diag, r: w.r, rho: None, clip: true })?;
+    /// Solve the Riccati equation along `traj` (always indexed by time) for the model
+    /// `params`; outputs are limited to `limit`.
+    pub fn new(
+        params: PendulumParams,
+        limit: TorqueLimit,
+        traj: Arc<Trajectory>,
+        w: TvlqrWeights,
+    ) -> Result<Self, RiccatiError> {
+        let goal_lqr = Lqr::new(params, limit, LqrWeights { q_diag: w.q_diag, r: w.r, rho: None, clip: true })?;
         let Qf = match w.qf_diag {
             Some(d) => Matrix2::new(d[0], 0.0, 0.0, d[1]),
             None => goal_lqr.s(),
         };
         let (gains, s_knots) = solve_along(&params, &traj, &w, Qf)?;
-        Ok(Self { params, follower: Follower::new(traj, Playback::Time), gains, s_knots, goal_lqr })
+        Ok(Self { limit, follower: Follower::new(traj, Playback::Time), gains, s_knots, goal_lqr })
     }
 
     /// S(t) at the knots.
@@ -91,7 +98,7 @@ impl Tvlqr {
 
 fn lin_at(p: &PendulumParams, traj: &Trajectory, t: f64) -> (Matrix2<f64>, Vector2<f64>) {
     let q = traj.sample(t);
-    linearize(p, &State::new(q.pos_rad, q.vel_rad_s), q.torque_nm)
+    linearize(p, &State::new(q.pos_rad, q.vel_rad_s))
 }
 
 type Solved = (Vec<[f64; 2]>, Vec<Matrix2<f64>>);
@@ -109,7 +116,7 @@ fn solve_along(
     if !(w.r.is_finite() && w.r > 0.0) {
         return Err(RiccatiError::BadR(w.r));
     }
-    let model = PendulumParams { torque_limit_nm: f64::INFINITY, ..*p };
+    let model = *p;
     let Q = Matrix2::new(w.q_diag[0], 0.0, 0.0, w.q_diag[1]);
     let time = traj.time_s();
     let n = time.len();
@@ -157,7 +164,6 @@ impl Controller for Tvlqr {
     }
     fn control(&mut self, m: &Measurement) -> Result<Output, ControlError> {
         check_measurement(m)?;
-        let tl = self.params.torque_limit_nm;
         let (tau, des) = match self.follower.next(m.time_s) {
             Some((p, idx)) => {
                 let k = self.gain_at(idx, p.time_s);
@@ -169,7 +175,7 @@ impl Controller for Tvlqr {
                 (self.goal_lqr.compute(m.pos_rad, m.vel_rad_s).unwrap_or(0.0), (last.pos_rad, last.vel_rad_s))
             }
         };
-        let tau = finite_torque("tvlqr", tau)?.clamp(-tl, tl);
+        let tau = self.limit.clamp(finite_torque("tvlqr", tau)?);
         Ok(Output { pos_rad: Some(des.0), vel_rad_s: Some(des.1), torque_nm: Some(tau) })
     }
 }
@@ -180,11 +186,11 @@ mod tests {
 
     #[test]
     fn a_nominal_with_a_huge_gap_is_refused_not_integrated() {
-        let p = PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None, 2.5);
+        let p = PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None);
         let traj = Trajectory::new(vec![0.0, 1e12], vec![0.0, 3.0], vec![0.0; 2], vec![0.0; 2]).unwrap();
         let traj = Arc::new(traj);
         let w = TvlqrWeights { q_diag: [10.0, 1.0], r: 1.0, qf_diag: None };
-        let Err(e) = Tvlqr::new(p, traj, w) else { panic!("refused") };
+        let Err(e) = Tvlqr::new(p, TorqueLimit::new(2.5), traj, w) else { panic!("refused") };
         assert!(matches!(e, RiccatiError::TooLong { .. }) && e.to_string().contains("at most 3600 s"), "{e}");
     }
 
@@ -197,7 +203,7 @@ mod tests {
         let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.01).collect();
         let traj = Trajectory::new(t, vec![PI; n], vec![0.0; n], vec![0.0; n]).unwrap();
         let w = TvlqrWeights { q_diag: [10.0, 1.0], r: 1.0, qf_diag: Some([1.0, 1.0]) };
-        let c = Tvlqr::new(p, Arc::new(traj), w).unwrap();
+        let c = Tvlqr::new(p, TorqueLimit::new(2.5), Arc::new(traj), w).unwrap();
         let lqr_s = c.goal_lqr().s();
         assert!((c.s_knots()[0] - lqr_s).amax() < 1e-6, "{} vs {lqr_s}", c.s_knots()[0]);
         assert!((c.s_knots()[n - 1] - Matrix2::identity()).amax() < 1e-12, "S(tf) = Qf");

@@ -39,7 +39,7 @@ pub struct Firmware {
 impl Firmware {
     /// `plant` driven by a motor that saturates at `±peak_nm`.
     pub fn new(plant: PendulumParams, peak_nm: f64, integrator: Scheme) -> Self {
-        Self { plant: PendulumParams { torque_limit_nm: f64::INFINITY, ..plant }, peak_nm, integrator }
+        Self { plant, peak_nm, integrator }
     }
 
     /// The torque applied at `(pos_rad, vel_rad_s)` (motor frame) under `cmd` (`None`: not in
@@ -85,7 +85,7 @@ mod tests {
     use super::*;
 
     fn plant() -> PendulumParams {
-        PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None, 2.5)
+        PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None)
     }
 
     #[test]

@@ -365,10 +365,11 @@ impl Planner for DircolPlanner {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::actuator::TorqueLimit;
     use crate::plant::PendulumParams;
 
     fn nlp() -> Collocation {
-        let p = PlanProblem::swing_up(PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None, 1.5));
+        let p = PlanProblem::swing_up(PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None), TorqueLimit::new(1.5));
         Collocation { model: PlanModel::new(&p.params), s: DircolSettings { n: 5, ..DircolSettings::default() }, p }
     }
 

@@ -21,6 +21,7 @@
 use super::boxqp::solve_box_qp;
 use super::model::PlanModel;
 use super::{IterRecord, Plan, PlanError, PlanProblem, Planner, SolveInfo, check_range, knots_to_trajectory};
+use crate::actuator::TorqueLimit;
 use crate::plant::{Scheme, State};
 use nalgebra::{Matrix2, Vector2};
 
@@ -89,7 +90,7 @@ struct Fddp {
     s: FddpSettings,
     x0: Vector2<f64>,
     goal: Vector2<f64>,
-    tl: f64,
+    limit: TorqueLimit,
     xs: Vec<Vector2<f64>>,
     us: Vec<f64>,
     fs: Vec<Vector2<f64>>,
@@ -117,7 +118,7 @@ impl Fddp {
             s,
             x0,
             goal: problem.goal.to_vector(),
-            tl: problem.torque_limit_nm(),
+            limit: problem.torque_limit,
             xs: vec![x0; n + 1],
             us: vec![0.0; n],
             fs: vec![Vector2::zeros(); n + 1],
@@ -194,7 +195,9 @@ impl Fddp {
             let qxx = Matrix2::new(s.running_cost_pos, 0.0, 0.0, s.running_cost_vel) * s.dt_s + a.transpose() * vxx_a;
             let qux = vxx_a.transpose() * b;
             let quu = s.running_cost_torque * s.dt_s + b.dot(&(vxx * b));
-            let Some(sol) = solve_box_qp(quu + self.reg, qu, -self.tl - u, self.tl - u) else { return false };
+            let Some(sol) = solve_box_qp(quu + self.reg, qu, -self.limit.nm() - u, self.limit.nm() - u) else {
+                return false;
+            };
             let k = sol.delta;
             let gain = if sol.clamped { Vector2::zeros() } else { qux * (-1.0 / (quu + self.reg)) };
             let mut v_xx = qxx + gain * gain.transpose() * quu + gain * qux.transpose() + qux * gain.transpose();
@@ -216,7 +219,7 @@ impl Fddp {
         self.xs_try[0] = if closed { self.x0 } else { self.x0 - self.fs[0] * (1.0 - alpha) };
         for t in 0..self.us.len() {
             let dx = self.xs_try[t] - self.xs[t];
-            let u = (self.us[t] + alpha * self.ks[t] + self.gains[t].dot(&dx)).clamp(-self.tl, self.tl);
+            let u = self.limit.clamp(self.us[t] + alpha * self.ks[t] + self.gains[t].dot(&dx));
             self.us_try[t] = u;
             let next = self.step(&self.xs_try[t], u);
             self.xs_try[t + 1] = if closed { next } else { next - self.fs[t + 1] * (1.0 - alpha) };
@@ -323,7 +326,7 @@ mod tests {
     use std::f64::consts::PI;
 
     fn plan(torque_limit_nm: f64, scheme: Scheme) -> Plan {
-        let params = PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None, torque_limit_nm);
+        let params = PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None);
         let settings = FddpSettings {
             n: 300,
             dt_s: 0.01,
@@ -335,7 +338,9 @@ mod tests {
             final_cost_vel: 1.0,
             ..FddpSettings::default()
         };
-        FddpPlanner { problem: PlanProblem::swing_up(params), settings }.plan(&mut |_| {}).unwrap()
+        FddpPlanner { problem: PlanProblem::swing_up(params, TorqueLimit::new(torque_limit_nm)), settings }
+            .plan(&mut |_| {})
+            .unwrap()
     }
 
     #[test]
@@ -361,7 +366,7 @@ mod tests {
             final_cost_vel: 10.0,
             ..FddpSettings::default()
         };
-        let mut f = Fddp::new(&PlanProblem::swing_up(params), s);
+        let mut f = Fddp::new(&PlanProblem::swing_up(params, TorqueLimit::new(2.5)), s);
         for (t, x) in f.xs.iter_mut().enumerate() {
             *x = Vector2::new(PI * t as f64 / 100.0, 0.0); // a straight line: not a solution of the dynamics
         }

@@ -25,6 +25,7 @@
 use super::boxqp::solve_box_qp;
 use super::cost::{CostWeights, Formulation, RefPendulum2, RefPendulum3};
 use super::{IterRecord, Plan, PlanError, PlanProblem, Planner, SolveInfo, check_range, knots_to_trajectory};
+use crate::actuator::TorqueLimit;
 use crate::plant::{Scheme, State};
 use nalgebra::{SMatrix, SVector};
 
@@ -93,7 +94,7 @@ pub struct Ilqr<const NX: usize, F: Formulation<NX>> {
     /// The problem.
     pub problem: F,
     settings: IlqrSettings,
-    torque_limit_nm: f64,
+    limit: TorqueLimit,
     x0: SVector<f64, NX>,
     xs: Vec<SVector<f64, NX>>,
     us: Vec<f64>,
@@ -106,19 +107,22 @@ pub struct Ilqr<const NX: usize, F: Formulation<NX>> {
 }
 
 impl<const NX: usize, F: Formulation<NX>> Ilqr<NX, F> {
-    /// A solver for `problem` from `start`, controls bounded by ±`torque_limit_nm`.
-    pub fn new(problem: F, settings: IlqrSettings, start: &State, torque_limit_nm: f64) -> Result<Self, PlanError> {
+    /// A solver for `problem` from `start`, controls bounded by `limit` (`TorqueLimit::NONE`:
+    /// unbounded).
+    pub fn new(problem: F, settings: IlqrSettings, start: &State, limit: TorqueLimit) -> Result<Self, PlanError> {
         check_range("n", settings.n as f64, 2.0, 1e6)?;
         check_range("break_cost_redu", settings.break_cost_redu, f64::MIN, f64::MAX)?;
         check_range("regu_init", settings.regu_init, REGU_MIN, REGU_MAX)?;
-        check_range("torque_limit_nm", torque_limit_nm, 1e-9, f64::MAX)?;
-        check_range("init_torque_nm", settings.init_torque_nm, -torque_limit_nm, torque_limit_nm)?;
+        if limit != TorqueLimit::NONE {
+            check_range("torque_limit_nm", limit.nm(), 1e-9, f64::MAX)?;
+        }
+        check_range("init_torque_nm", settings.init_torque_nm, -limit.nm(), limit.nm())?;
         let n = settings.n;
         let x0 = problem.encode(start);
         let mut s = Self {
             problem,
             settings,
-            torque_limit_nm,
+            limit,
             x0,
             xs: vec![x0; n],
             us: vec![settings.init_torque_nm; n - 1],
@@ -155,9 +159,8 @@ impl<const NX: usize, F: Formulation<NX>> Ilqr<NX, F> {
 
     /// Replace the controls (clamped to the bound) and roll out.
     pub fn set_controls(&mut self, us: &[f64]) {
-        let tl = self.torque_limit_nm;
         for (dst, src) in self.us.iter_mut().zip(us.iter().chain(std::iter::repeat(&0.0))) {
-            *dst = src.clamp(-tl, tl);
+            *dst = self.limit.clamp(*src);
         }
         self.rollout();
     }
@@ -205,7 +208,7 @@ impl<const NX: usize, F: Formulation<NX>> Ilqr<NX, F> {
             Derivatives::Consistent => 1.0 / self.xs.len() as f64,
             Derivatives::Reference => 1.0,
         };
-        let tl = self.torque_limit_nm;
+        let tl = self.limit.nm();
         let Some(last) = self.xs.last() else { return Some((0.0, 0.0)) };
         let (mut vx, mut vxx) = self.problem.terminal_derivs(last);
         let (mut dg, mut dq) = (0.0, 0.0);
@@ -235,11 +238,10 @@ impl<const NX: usize, F: Formulation<NX>> Ilqr<NX, F> {
 
     /// Forward pass with step α into the `_new` buffers; returns the trial cost.
     fn forward(&mut self, alpha: f64) -> f64 {
-        let tl = self.torque_limit_nm;
         self.xs_new[0] = self.x0;
         for n in 0..self.us.len() {
             let dx = self.xs_new[n] - self.xs[n];
-            let u = (self.us[n] + alpha * self.ks[n] + self.gains[n].dot(&dx)).clamp(-tl, tl);
+            let u = self.limit.clamp(self.us[n] + alpha * self.ks[n] + self.gains[n].dot(&dx));
             self.us_new[n] = u;
             self.xs_new[n + 1] = self.problem.step(&self.xs_new[n], u);
         }
@@ -342,7 +344,7 @@ impl IlqrPlanner {
         progress: &mut dyn FnMut(&IterRecord),
     ) -> Result<Plan, PlanError> {
         f.set_goal(&self.problem.goal);
-        let mut solver = Ilqr::new(f, self.settings, &self.problem.start, self.problem.torque_limit_nm())?;
+        let mut solver = Ilqr::new(f, self.settings, &self.problem.start, self.problem.torque_limit)?;
         let (trace, converged, status) = solver.solve(progress)?;
         let trajectory = knots_to_trajectory(&solver.decoded_states(), solver.controls(), self.dt_s)?;
         Ok(Plan {
@@ -362,9 +364,9 @@ mod tests {
     use crate::plant::PendulumParams;
 
     fn planner(n_x: usize, n: usize, w: CostWeights) -> IlqrPlanner {
-        let params = PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None, 2.5);
+        let params = PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None);
         IlqrPlanner {
-            problem: PlanProblem::swing_up(params),
+            problem: PlanProblem::swing_up(params, TorqueLimit::new(2.5)),
             n_x,
             scheme: Scheme::Rk4,
             dt_s: 0.01,

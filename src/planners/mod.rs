@@ -24,6 +24,7 @@ pub mod preset;
 pub mod qpstep;
 pub mod sqp;
 
+use crate::actuator::TorqueLimit;
 use crate::plant::{PendulumParams, State};
 use crate::traj::{TrajError, Trajectory};
 use thiserror::Error;
@@ -33,8 +34,10 @@ pub use check::{LimitCheck, check_limits, replay_open_loop};
 /// Start, goal and plant of a planning problem.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanProblem {
-    /// The plant model; its `torque_limit_nm` bounds every control.
+    /// The plant model.
     pub params: PendulumParams,
+    /// The bound on every control (the profile's limit, or a preset's lower one).
+    pub torque_limit: TorqueLimit,
     /// Start state.
     pub start: State,
     /// Goal state.
@@ -42,14 +45,14 @@ pub struct PlanProblem {
 }
 
 impl PlanProblem {
-    /// The swing-up [0, 0] → [π, 0] of `params`.
-    pub fn swing_up(params: PendulumParams) -> Self {
-        Self { params, start: State::DOWN, goal: State::UPRIGHT }
+    /// The swing-up [0, 0] → [π, 0] of `params` with controls within `torque_limit`.
+    pub fn swing_up(params: PendulumParams, torque_limit: TorqueLimit) -> Self {
+        Self { params, torque_limit, start: State::DOWN, goal: State::UPRIGHT }
     }
 
     /// The control bound, N·m.
     pub fn torque_limit_nm(&self) -> f64 {
-        self.params.torque_limit_nm
+        self.torque_limit.nm()
     }
 }
 

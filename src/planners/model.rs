@@ -136,7 +136,7 @@ mod tests {
     use super::*;
 
     fn model() -> PlanModel {
-        PlanModel::new(&PendulumParams::new(0.57288, 0.5, 0.1, 0.05, 9.81, None, 2.5))
+        PlanModel::new(&PendulumParams::new(0.57288, 0.5, 0.1, 0.05, 9.81, None))
     }
 
     #[test]
@@ -162,7 +162,7 @@ mod tests {
 
     #[test]
     fn rk4_matches_the_simulator_without_clipping() {
-        let p = PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None, 2.5);
+        let p = PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None);
         let m = PlanModel::new(&p);
         let x = crate::plant::State::new(1.0, -0.5);
         let sim = crate::plant::Scheme::Rk4.step(&p, &x, 1.2, 0.01);

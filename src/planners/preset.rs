@@ -10,6 +10,7 @@ use super::fddp::{FddpPlanner, FddpSettings};
 use super::ilqr::{IlqrPlanner, IlqrSettings};
 use super::ilqr_keys::{IlqrValues, WEIGHT_MAX};
 use super::{PlanProblem, Planner};
+use crate::actuator::TorqueLimit;
 use crate::config::check::Bound;
 use crate::config::check::{Locator, integer, invalid, number, required};
 use crate::config::raw::Field;
@@ -240,20 +241,21 @@ impl PlanPreset {
         })
     }
 
-    /// The planning problem on `params` (the preset's torque limit if lower; it must not be higher).
-    pub fn problem(&self, params: &PendulumParams) -> Result<PlanProblem, ConfigError> {
-        let p = params.with_lower_limit(self.torque_limit_nm).map_err(|e| ConfigError::Invalid {
+    /// The planning problem on `params` within `limit` (the preset's torque limit if lower; it
+    /// must not be higher).
+    pub fn problem(&self, params: &PendulumParams, limit: TorqueLimit) -> Result<PlanProblem, ConfigError> {
+        let torque_limit = limit.lowered(self.torque_limit_nm).map_err(|e| ConfigError::Invalid {
             location: self.path.display().to_string(),
             field: "torque_limit_nm".into(),
             value: e.asked_nm.to_string(),
             reason: e.to_string(),
         })?;
-        Ok(PlanProblem { params: p, start: self.start, goal: self.goal })
+        Ok(PlanProblem { params: *params, torque_limit, start: self.start, goal: self.goal })
     }
 
-    /// The planner for `params`.
-    pub fn planner(&self, params: &PendulumParams) -> Result<Box<dyn Planner>, ConfigError> {
-        let problem = self.problem(params)?;
+    /// The planner for `params` within `limit`.
+    pub fn planner(&self, params: &PendulumParams, limit: TorqueLimit) -> Result<Box<dyn Planner>, ConfigError> {
+        let problem = self.problem(params, limit)?;
         Ok(match self.spec {
             PlanSpec::Ilqr { n_x, scheme, dt_s, weights, settings } => {
                 Box::new(IlqrPlanner { problem, n_x, scheme, dt_s, weights, settings })

@@ -1,30 +1,25 @@
-//! Forward and inverse dynamics of the reference plant (`docs/reference.md#dynamics`).
+//! Forward and inverse dynamics of the pendulum (`docs/reference.md#dynamics`).
 //!
 //! ```text
-//! θ̈ = (clip(τ, ±τmax) − m·g·l·sin θ − b·θ̇ − sign(θ̇)·F_c) / I      (forward, clips)
-//! τ  = I·θ̈ + m·g·l·sin θ + b·θ̇ + sign(θ̇)·F_c                       (inverse, no clipping)
+//! θ̈ = (τ − m·g·l·sin θ − b·θ̇ − sign(θ̇)·F_c) / I      (forward)
+//! τ  = I·θ̈ + m·g·l·sin θ + b·θ̇ + sign(θ̇)·F_c          (inverse)
 //! ```
+//! Pure physics: τ is the torque at the shaft. The reference plant's clip to its τmax is
+//! [`super::ReferencePlant`]'s, the actuator's limit `actuator::TorqueLimit`'s.
 //! The gravity term uses m·g·l even when a different inertia is given, as the reference does.
 
 use super::angle::sign0;
 use super::params::PendulumParams;
 use super::state::{State, StateDerivative};
 
-/// Clip a torque to the plant's limit (NaN stays NaN).
-#[inline]
-pub fn clip_torque(p: &PendulumParams, torque_nm: f64) -> f64 {
-    torque_nm.clamp(-p.torque_limit_nm, p.torque_limit_nm)
-}
-
-/// Angular acceleration θ̈ for the given state and commanded torque (clipped inside).
+/// Angular acceleration θ̈ for the given state and shaft torque.
 #[inline]
 pub fn forward_dynamics(p: &PendulumParams, theta_rad: f64, omega_rad_s: f64, torque_nm: f64) -> f64 {
-    let tau_c = clip_torque(p, torque_nm);
-    (tau_c - p.mgl() * theta_rad.sin() - p.damping_nms * omega_rad_s - sign0(omega_rad_s) * p.coulomb_nm)
+    (torque_nm - p.mgl() * theta_rad.sin() - p.damping_nms * omega_rad_s - sign0(omega_rad_s) * p.coulomb_nm)
         / p.inertia_kgm2
 }
 
-/// The torque that produces `alpha_rad_s2` at the given state (no clipping).
+/// The torque that produces `alpha_rad_s2` at the given state.
 #[inline]
 pub fn inverse_dynamics(p: &PendulumParams, theta_rad: f64, omega_rad_s: f64, alpha_rad_s2: f64) -> f64 {
     alpha_rad_s2 * p.inertia_kgm2
@@ -47,7 +42,7 @@ mod tests {
     use super::*;
 
     fn plant() -> PendulumParams {
-        PendulumParams::new(0.57288, 0.5, 0.1, 0.3, 9.81, None, 2.5)
+        PendulumParams::new(0.57288, 0.5, 0.1, 0.3, 9.81, None)
     }
 
     #[test]
@@ -58,17 +53,6 @@ mod tests {
             let back = inverse_dynamics(&p, th, om, acc);
             assert!((back - tau).abs() < 1e-12, "θ={th} ω={om}: {back} != {tau}");
         }
-    }
-
-    #[test]
-    fn torque_is_clipped_to_the_limit() {
-        let p = plant();
-        let at_limit = forward_dynamics(&p, 0.4, 0.2, 2.5);
-        assert_eq!(forward_dynamics(&p, 0.4, 0.2, 100.0), at_limit);
-        assert_eq!(forward_dynamics(&p, 0.4, 0.2, -100.0), forward_dynamics(&p, 0.4, 0.2, -2.5));
-        // inverse dynamics does not clip
-        let tau = inverse_dynamics(&p, 0.0, 0.0, 100.0);
-        assert!(tau > p.torque_limit_nm);
     }
 
     #[test]
@@ -85,7 +69,7 @@ mod tests {
 
     #[test]
     fn gravity_uses_mgl_even_with_explicit_inertia() {
-        let p = PendulumParams::new(1.0, 0.5, 0.0, 0.0, 9.81, Some(0.2), f64::INFINITY);
+        let p = PendulumParams::new(1.0, 0.5, 0.0, 0.0, 9.81, Some(0.2));
         let acc = forward_dynamics(&p, std::f64::consts::FRAC_PI_2, 0.0, 0.0);
         assert!((acc + 1.0 * 9.81 * 0.5 / 0.2).abs() < 1e-12);
     }

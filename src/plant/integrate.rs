@@ -2,8 +2,9 @@
 //! the planners: explicit Euler and classic RK4 exactly as the reference simulator
 //! (`docs/reference.md#integrators`), and the semi-implicit Euler Crocoddyl integrates with.
 //!
-//! The torque is held constant over the step (zero-order hold) and clipping happens inside
-//! the dynamics, i.e. at every RK4 stage:
+//! The torque is held constant over the step (zero-order hold). The reference clips it inside
+//! its dynamics, at every RK4 stage; with τ held that is the same number at every stage, so
+//! [`super::ReferencePlant::step`] clips once before the step, bit-for-bit the same:
 //!
 //! ```text
 //! Euler:               x' = x + dt·f(x, τ)

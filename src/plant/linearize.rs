@@ -1,7 +1,7 @@
 //! Linearisation ẋ ≈ A·(x − x̄) + B·(τ − τ̄) of the plant at any state (x̄, τ̄).
 //!
 //! ```text
-//! A = [[0, 1], [−m·g·l·cos θ̄ / I, −b / I]]      B = [0, 1/I]ᵀ  (0 if |τ̄| is beyond the limit)
+//! A = [[0, 1], [−m·g·l·cos θ̄ / I, −b / I]]      B = [0, 1/I]ᵀ
 //! ```
 //! The Coulomb term `sign(θ̇)·F_c` is piecewise constant, so its derivative is zero away from
 //! θ̇ = 0 (and undefined there); this is the model the reference's LQR uses.
@@ -12,13 +12,12 @@ use super::params::PendulumParams;
 use super::state::State;
 use nalgebra::{Matrix2, Vector2};
 
-/// Jacobians (A, B) of the continuous-time dynamics at state `x` and torque `torque_nm`.
-pub fn linearize(p: &PendulumParams, x: &State, torque_nm: f64) -> (Matrix2<f64>, Vector2<f64>) {
+/// Jacobians (A, B) of the continuous-time dynamics at state `x` (the torque enters
+/// linearly, so (A, B) do not depend on it; the actuator's limit is not part of the model).
+pub fn linearize(p: &PendulumParams, x: &State) -> (Matrix2<f64>, Vector2<f64>) {
     let i = p.inertia_kgm2;
     let A = Matrix2::new(0.0, 1.0, -p.mgl() * x.theta_rad.cos() / i, -p.damping_nms / i);
-    let saturated = torque_nm.abs() > p.torque_limit_nm;
-    let B = Vector2::new(0.0, if saturated { 0.0 } else { 1.0 / i });
-    (A, B)
+    (A, Vector2::new(0.0, 1.0 / i))
 }
 
 #[cfg(test)]
@@ -28,11 +27,11 @@ mod tests {
 
     #[test]
     fn matches_central_finite_differences() {
-        let p = PendulumParams::new(0.6755, 0.5, 0.35, 0.2, 9.81, Some(0.2), 2.0);
+        let p = PendulumParams::new(0.6755, 0.5, 0.35, 0.2, 9.81, Some(0.2));
         let h = 1e-6;
         for &(th, om, tau) in &[(0.3, 1.0, 0.5), (3.0, -2.0, -1.0), (-1.2, 0.7, 1.9)] {
             let x = State::new(th, om);
-            let (A, B) = linearize(&p, &x, tau);
+            let (A, B) = linearize(&p, &x);
             for j in 0..2 {
                 let mut xp = x;
                 let mut xm = x;
@@ -58,16 +57,9 @@ mod tests {
     }
 
     #[test]
-    fn saturated_torque_has_no_authority() {
-        let p = PendulumParams::reference_benchmark();
-        let (_, B) = linearize(&p, &State::UPRIGHT, 3.0);
-        assert_eq!(B[1], 0.0);
-    }
-
-    #[test]
     fn upright_is_unstable() {
         let p = PendulumParams::reference_benchmark();
-        let (A, _) = linearize(&p, &State::UPRIGHT, 0.0);
+        let (A, _) = linearize(&p, &State::UPRIGHT);
         assert!(A[(1, 0)] > 0.0, "A21 = +mgl/I at the top");
     }
 }

@@ -4,11 +4,12 @@
 //! Equation of motion (reference manual ch. 5, `PendulumPlant.forward_dynamics`):
 //!
 //! ```text
-//! τc = clip(τ, −τmax, +τmax)
-//! I·θ̈ = τc − m·g·l·sin θ − b·θ̇ − sign(θ̇)·F_c          sign(0) = 0
+//! I·θ̈ = τ − m·g·l·sin θ − b·θ̇ − sign(θ̇)·F_c          sign(0) = 0
 //! ```
 //!
-//! with θ = 0 hanging down and θ = π upright. Everything here is pure, `f64`, allocation free.
+//! with θ = 0 hanging down and θ = π upright. The reference's plant clips τ to its τmax first
+//! ([`ReferencePlant`]); the controllers' and the motor loop's limit is `actuator::TorqueLimit`.
+//! Everything here is pure, `f64`, allocation free.
 
 pub mod angle;
 pub mod dynamics;
@@ -17,6 +18,7 @@ pub mod integrate;
 pub mod kinematics;
 pub mod linearize;
 pub mod params;
+pub mod reference_plant;
 pub mod state;
 pub mod taylor;
 
@@ -26,6 +28,7 @@ pub use energy::{kinetic_energy_j, potential_energy_j, total_energy_j};
 pub use integrate::Scheme;
 pub use kinematics::{forward_kinematics, inverse_kinematics};
 pub use linearize::linearize;
-pub use params::{LimitAbove, PendulumParams};
+pub use params::PendulumParams;
+pub use reference_plant::ReferencePlant;
 pub use state::{State, StateDerivative};
 pub use taylor::TaylorPlant;

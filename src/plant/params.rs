@@ -1,4 +1,8 @@
 //! Physical parameters of the pendulum (point mass on a massless rod, `docs/reference.md#parameters`).
+//!
+//! Only physics lives here: the actuator's torque limit is `actuator::TorqueLimit` (the
+//! controllers' and the loop's clamp), and the reference model's own clip is
+//! [`super::ReferencePlant`].
 
 use serde::Serialize;
 
@@ -17,33 +21,9 @@ pub struct PendulumParams {
     pub gravity_m_s2: f64,
     /// Moment of inertia about the axis, kg·m² (reference default: m·l²).
     pub inertia_kgm2: f64,
-    /// Actuator torque limit τmax, N·m (may be `f64::INFINITY`).
-    pub torque_limit_nm: f64,
-}
-
-/// A preset asked for a torque limit above the profile's.
-#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-#[error("is above the profile's limit (accepted: 0 < x ≤ {limit_nm} N·m)")]
-pub struct LimitAbove {
-    /// The preset's value, N·m.
-    pub asked_nm: f64,
-    /// The profile's limit, N·m.
-    pub limit_nm: f64,
 }
 
 impl PendulumParams {
-    /// These parameters with the torque limit lowered to `limit_nm` (a preset may lower the
-    /// profile's limit, as the reference's leaderboard entries do, never raise it).
-    pub fn with_lower_limit(&self, limit_nm: Option<f64>) -> Result<Self, LimitAbove> {
-        match limit_nm {
-            Some(asked_nm) if asked_nm > self.torque_limit_nm => {
-                Err(LimitAbove { asked_nm, limit_nm: self.torque_limit_nm })
-            }
-            Some(l) => Ok(Self { torque_limit_nm: l, ..*self }),
-            None => Ok(*self),
-        }
-    }
-
     /// Build parameters; `inertia_kgm2 = None` means the point-mass inertia m·l².
     pub fn new(
         mass_kg: f64,
@@ -52,7 +32,6 @@ impl PendulumParams {
         coulomb_nm: f64,
         gravity_m_s2: f64,
         inertia_kgm2: Option<f64>,
-        torque_limit_nm: f64,
     ) -> Self {
         Self {
             mass_kg,
@@ -61,26 +40,20 @@ impl PendulumParams {
             coulomb_nm,
             gravity_m_s2,
             inertia_kgm2: inertia_kgm2.unwrap_or(mass_kg * length_m * length_m),
-            torque_limit_nm,
         }
     }
 
     /// The setup of the reference's controller benchmark (`benchmark_controller.py`,
     /// `docs/reference.md#benchmark-setup`):
-    /// m 0.57288 kg, l 0.5 m, b 0.10, F_c 0, g 9.81, I = m·l², τmax 2.5 N·m.
+    /// m 0.57288 kg, l 0.5 m, b 0.10, F_c 0, g 9.81, I = m·l² (its τmax 2.5 N·m is
+    /// [`super::ReferencePlant::reference_benchmark`]'s and the controllers' limit).
     pub fn reference_benchmark() -> Self {
-        Self::new(0.57288, 0.5, 0.10, 0.0, 9.81, None, 2.5)
+        Self::new(0.57288, 0.5, 0.10, 0.0, 9.81, None)
     }
 
     /// The gravity torque amplitude m·g·l, N·m.
     #[inline]
     pub fn mgl(&self) -> f64 {
         self.mass_kg * self.gravity_m_s2 * self.length_m
-    }
-
-    /// Return a copy with another torque limit.
-    pub fn with_torque_limit(mut self, torque_limit_nm: f64) -> Self {
-        self.torque_limit_nm = torque_limit_nm;
-        self
     }
 }

@@ -7,7 +7,6 @@
 //! ```
 
 use super::angle::sign0;
-use super::dynamics::clip_torque;
 use super::params::PendulumParams;
 use super::state::{State, StateDerivative};
 use std::f64::consts::FRAC_PI_2;
@@ -43,10 +42,10 @@ impl TaylorPlant {
         sum
     }
 
-    /// θ̈ with the approximated gravity term (torque clipped as in the exact plant).
+    /// θ̈ with the approximated gravity term (shaft torque, as [`super::forward_dynamics`]).
     pub fn forward_dynamics(&self, theta_rad: f64, omega_rad_s: f64, torque_nm: f64) -> f64 {
         let p = &self.params;
-        (clip_torque(p, torque_nm)
+        (torque_nm
             - p.mgl() * self.approx_sin(theta_rad)
             - p.damping_nms * omega_rad_s
             - sign0(omega_rad_s) * p.coulomb_nm)

@@ -34,11 +34,7 @@ impl SessionConfig {
         Self {
             period_s: profile.loop_.period_s(),
             limits: profile.safety,
-            gains: CommandGains {
-                kp: profile.motor.kp,
-                kd: profile.motor.kd,
-                torque_limit_nm: profile.pendulum.torque_limit_nm,
-            },
+            gains: CommandGains { kp: profile.motor.kp, kd: profile.motor.kd, torque_limit: profile.torque_limit },
             envelope: profile.torque_envelope(),
             params: profile.pendulum,
             rest_velocity_rad_s: DEFAULT_REST_VELOCITY_RAD_S,

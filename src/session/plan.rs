@@ -47,10 +47,11 @@ pub fn plan_within_limits(
     profile: &Profile,
     progress: &mut dyn FnMut(&IterRecord),
 ) -> Result<CheckedPlan, PlanFailure> {
-    let mut planner = preset.planner(&profile.pendulum).map_err(|e| PlanFailure::Preset(e.to_string()))?;
+    let mut planner =
+        preset.planner(&profile.pendulum, profile.torque_limit).map_err(|e| PlanFailure::Preset(e.to_string()))?;
     let started = Instant::now();
     let plan = planner.plan(progress).map_err(|e| PlanFailure::Solve(e.to_string()))?;
     let solve_time_s = started.elapsed().as_secs_f64();
-    let limits = check_limits(&plan.trajectory, profile.pendulum.torque_limit_nm, profile.safety.max_velocity_rad_s);
+    let limits = check_limits(&plan.trajectory, profile.torque_limit.nm(), profile.safety.max_velocity_rad_s);
     Ok(CheckedPlan { plan, limits, solve_time_s })
 }

@@ -7,15 +7,15 @@
 //! Time accumulates by repeated f64 addition exactly like the reference, so the number of steps
 //! matches it (tf 10, dt 0.01 → 1001 steps). As in the reference, the initial state is **not**
 //! recorded, each record holds the state after the step, and the recorded torque is the
-//! controller's un-clipped command (the plant clips inside the dynamics).
+//! controller's un-clipped command (the plant clips inside the dynamics: [`ReferencePlant`]).
 //! A controller that returns no torque (`None`) applies zero torque; an `Err` aborts the run.
 //!
 //! Hooks: [`SimHooks::perturbation_nm`] adds an external torque (e.g. the benchmark's
-//! random pushes); [`SimHooks::plant`] may swap the plant parameters at any time (model
-//! mismatch: the controller keeps its own model).
+//! random pushes); [`SimHooks::plant`] may swap the plant at any time (model mismatch: the
+//! controller keeps its own model).
 
 use crate::controllers::{ControlError, Controller, Measurement};
-use crate::plant::{PendulumParams, Scheme, State};
+use crate::plant::{ReferencePlant, Scheme, State};
 use thiserror::Error;
 
 /// Inputs of one simulation.
@@ -102,7 +102,7 @@ pub trait SimHooks {
         0.0
     }
     /// The plant to integrate at `time_s` (default: the base plant).
-    fn plant(&mut self, _time_s: f64, base: &PendulumParams) -> PendulumParams {
+    fn plant(&mut self, _time_s: f64, base: &ReferencePlant) -> ReferencePlant {
         *base
     }
 }
@@ -117,7 +117,7 @@ pub const MAX_STEPS: usize = 50_000_000;
 
 /// Run a closed-loop simulation. The controller is `reset(x0)` first; its goal must be set.
 pub fn simulate(
-    plant: &PendulumParams,
+    plant: &ReferencePlant,
     x0: State,
     spec: &SimSpec,
     controller: &mut dyn Controller,
@@ -149,7 +149,7 @@ pub fn simulate(
         let tau = cmd.torque_nm.unwrap_or(0.0);
         let applied = tau + hooks.perturbation_nm(t, &x);
         let p = hooks.plant(t, plant);
-        x = spec.integrator.step(&p, &x, applied, spec.dt_s);
+        x = p.step(spec.integrator, &x, applied, spec.dt_s);
         t += spec.dt_s;
         out.time_s.push(t);
         out.states.push(x);
@@ -162,9 +162,10 @@ pub fn simulate(
 mod tests {
     use super::*;
     use crate::controllers::ZeroTorque;
+    use crate::plant::PendulumParams;
 
     fn run(tf: f64, dt: f64) -> SimResult {
-        let p = PendulumParams::reference_benchmark();
+        let p = ReferencePlant::reference_benchmark();
         let spec = SimSpec { t0_s: 0.0, tf_s: tf, dt_s: dt, integrator: Scheme::Rk4 };
         simulate(&p, State::new(1.0, 0.0), &spec, &mut ZeroTorque, &mut NoHooks).unwrap()
     }
@@ -191,11 +192,12 @@ mod tests {
         }
         struct Heavy;
         impl SimHooks for Heavy {
-            fn plant(&mut self, _t: f64, base: &PendulumParams) -> PendulumParams {
-                PendulumParams { mass_kg: base.mass_kg * 2.0, ..*base }
+            fn plant(&mut self, _t: f64, base: &ReferencePlant) -> ReferencePlant {
+                let params = PendulumParams { mass_kg: base.params.mass_kg * 2.0, ..base.params };
+                ReferencePlant { params, ..*base }
             }
         }
-        let p = PendulumParams::reference_benchmark();
+        let p = ReferencePlant::reference_benchmark();
         let spec = SimSpec { t0_s: 0.0, tf_s: 1.0, dt_s: 0.01, integrator: Scheme::Rk4 };
         let base = simulate(&p, State::DOWN, &spec, &mut ZeroTorque, &mut NoHooks).unwrap();
         let pushed = simulate(&p, State::DOWN, &spec, &mut ZeroTorque, &mut Push).unwrap();
@@ -210,7 +212,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_specs() {
-        let p = PendulumParams::reference_benchmark();
+        let p = ReferencePlant::reference_benchmark();
         let mut spec = SimSpec { t0_s: 0.0, tf_s: 1.0, dt_s: 0.0, integrator: Scheme::Rk4 };
         let e = simulate(&p, State::DOWN, &spec, &mut ZeroTorque, &mut NoHooks).unwrap_err();
         assert!(e.to_string().contains("'dt' = 0"));

@@ -23,7 +23,7 @@ fn run(preset: &str, sets: &[String]) -> f64 {
     let overrides: Vec<Override> = sets.iter().map(|s| s.parse().unwrap()).collect();
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("planners/{preset}.toml"));
     let loaded = PlanPreset::load(&path, &overrides).unwrap();
-    let mut planner = loaded.planner(&profile.pendulum).unwrap();
+    let mut planner = loaded.planner(&profile.pendulum, profile.torque_limit).unwrap();
     let plan = planner.plan(&mut |_| {}).unwrap_or_else(|e| panic!("{preset} {sets:?}: {e}"));
     assert!(plan.converged || !preset.starts_with("dircol"), "{preset} {sets:?}: {}", plan.info.status);
     plan.cost
@@ -58,8 +58,8 @@ fn ilqr(b: Bencher, preset: &str) {
 /// One warm-started MPC step, horizon 50, one iteration (Crocoddyl FDDP MPC: 0.78 ms median).
 #[divan::bench]
 fn ilqr_mpc_step(b: Bencher) {
-    let p = Profile::builtin_sim(&[]).unwrap().pendulum;
-    let mut c = IlqrMpc::new(&p, IlqrMpcSettings::reference_benchmark()).unwrap();
+    let profile = Profile::builtin_sim(&[]).unwrap();
+    let mut c = IlqrMpc::new(&profile.pendulum, profile.torque_limit, IlqrMpcSettings::reference_benchmark()).unwrap();
     c.set_goal(&State::UPRIGHT);
     c.reset(&State::DOWN);
     let mut t: f64 = 0.0;

@@ -27,7 +27,7 @@ fn simulate_10s_dt_1ms(b: Bencher, controller: &str) {
     let spec = SimSpec { t0_s: 0.0, tf_s: 10.0, dt_s: 1e-3, integrator: Scheme::Rk4 };
     b.bench_local(|| {
         let (mut c, _) = build_controller(controller, &profile).unwrap();
-        simulate(&profile.pendulum, State::DOWN, &spec, c.as_mut(), &mut NoHooks).unwrap()
+        simulate(&profile.reference_plant(), State::DOWN, &spec, c.as_mut(), &mut NoHooks).unwrap()
     });
 }
 

@@ -8,7 +8,7 @@ use pendulum::analysis::progress::Progress;
 use pendulum::analysis::{BenchConfig, BenchResult, run_benchmark};
 use pendulum::config::Profile;
 use pendulum::controllers::{Controller, ZeroTorque, build_controller};
-use pendulum::plant::{PendulumParams, Scheme, State};
+use pendulum::plant::{ReferencePlant, Scheme, State};
 use std::f64::consts::PI;
 use std::process::{Command, Output};
 
@@ -19,7 +19,7 @@ fn bench(name: &str, iterations: usize, seed: u32) -> BenchResult {
         build_controller(&name, &profile).map(|(c, _)| c).map_err(|e| e.to_string())
     };
     let make: &ControllerFactory = &make;
-    let mut cfg = BenchConfig::reference(PendulumParams::reference_benchmark());
+    let mut cfg = BenchConfig::reference(ReferencePlant::reference_benchmark());
     cfg.iterations = iterations;
     cfg.seed = seed;
     run_benchmark(&cfg, make, &Progress::new(cfg.total_runs())).unwrap()
@@ -45,14 +45,14 @@ fn zero_torque_never_swings_up_and_uses_no_energy() {
     (0..2000).for_each(|_| {
         rng.rand();
     });
-    let p = PendulumParams::reference_benchmark();
+    let p = ReferencePlant::reference_benchmark();
     let mut expected = 0;
     for _ in 0..20 {
         let th = rng.rand() * 2.0 * PI - PI;
         let mut x = State::new(th, rng.rand() * 6.0 * PI - 3.0 * PI);
         let mut t = 0.0;
         while t < 10.0 {
-            x = Scheme::Rk4.step(&p, &x, 0.0, 0.01);
+            x = p.step(Scheme::Rk4, &x, 0.0, 0.01);
             t += 0.01;
             if in_goal(&x) {
                 expected += 1;
@@ -69,7 +69,7 @@ fn lqr_started_at_the_top_succeeds_at_time_zero() {
     let profile = Profile::builtin_sim(&[]).unwrap();
     let (mut c, _) = build_controller("lqr", &profile).unwrap();
     let spec = EpisodeSpec {
-        plant: profile.pendulum,
+        plant: profile.reference_plant(),
         x0: State::UPRIGHT,
         dt_s: 0.01,
         limit_s: 10.0,
@@ -86,7 +86,7 @@ fn lqr_started_at_the_top_succeeds_at_time_zero() {
 
 #[test]
 fn regular_execution_of_zero_torque_runs_all_steps() {
-    let setup = RunSetup { plant: PendulumParams::reference_benchmark(), dt_s: 0.01, max_time_s: 10.0 };
+    let setup = RunSetup { plant: ReferencePlant::reference_benchmark(), dt_s: 0.01, max_time_s: 10.0 };
     let o = regular_execution(&setup, &mut ZeroTorque);
     assert_eq!(o.run.steps, 1000, "int(max_time/dt) steps");
     assert_eq!((o.energy_j, o.smoothness_nm), (0.0, 0.0));

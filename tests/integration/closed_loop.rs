@@ -13,7 +13,7 @@ fn run(controller: &str, x0: State, tf: f64) -> SimResult {
     let profile = Profile::builtin_sim(&[]).unwrap();
     let (mut c, _) = build_controller(controller, &profile).unwrap();
     let spec = SimSpec { t0_s: 0.0, tf_s: tf, dt_s: 0.01, integrator: Scheme::Rk4 };
-    simulate(&profile.pendulum, x0, &spec, c.as_mut(), &mut NoHooks).unwrap()
+    simulate(&profile.reference_plant(), x0, &spec, c.as_mut(), &mut NoHooks).unwrap()
 }
 
 fn near_top(x: &State, pos: f64, vel: f64) -> bool {
@@ -96,7 +96,7 @@ fn dfki_bench_profile_cannot_swing_up_in_simulation() {
     let profile = Profile::load(&crate::repo("profiles/dfki-bench.toml"), &[]).unwrap();
     let (mut c, _) = build_controller("energy-shaping-lqr", &profile).unwrap();
     let spec = SimSpec { t0_s: 0.0, tf_s: 20.0, dt_s: 0.005, integrator: Scheme::Rk4 };
-    let r = simulate(&profile.pendulum, State::DOWN, &spec, c.as_mut(), &mut NoHooks).unwrap();
+    let r = simulate(&profile.reference_plant(), State::DOWN, &spec, c.as_mut(), &mut NoHooks).unwrap();
     assert!(!r.states.iter().any(|x| near_top(x, 0.1, 0.1)));
     let max_angle = r.states.iter().map(|x| wrap_pi(x.theta_rad).abs()).fold(0.0, f64::max);
     assert!(max_angle < 1.0, "stalls well below the top: {max_angle} rad");
@@ -106,13 +106,14 @@ fn dfki_bench_profile_cannot_swing_up_in_simulation() {
 /// consistent-derivatives mode.
 #[test]
 fn ilqr_mpc_swings_up_and_holds_with_the_benchmark_parameters() {
+    use pendulum::actuator::TorqueLimit;
     use pendulum::controllers::Controller;
     use pendulum::controllers::ilqr_mpc::{IlqrMpc, IlqrMpcSettings};
     use pendulum::planners::ilqr::Derivatives;
-    use pendulum::plant::{PendulumParams, Scheme, State, wrap_pi};
+    use pendulum::plant::{ReferencePlant, Scheme, State, wrap_pi};
     use pendulum::sim::{NoHooks, SimSpec, simulate};
     use std::f64::consts::PI;
-    let p = PendulumParams::reference_benchmark();
+    let p = ReferencePlant::reference_benchmark();
     for (name, s) in [
         ("reference", IlqrMpcSettings::reference_benchmark()),
         (
@@ -124,7 +125,7 @@ fn ilqr_mpc_swings_up_and_holds_with_the_benchmark_parameters() {
             },
         ),
     ] {
-        let mut c = IlqrMpc::new(&p, s).unwrap();
+        let mut c = IlqrMpc::new(&p.params, TorqueLimit::new(p.torque_limit_nm), s).unwrap();
         c.set_goal(&State::UPRIGHT);
         let spec = SimSpec { t0_s: 0.0, tf_s: 10.0, dt_s: 0.02, integrator: Scheme::Rk4 };
         let r = simulate(&p, State::DOWN, &spec, &mut c, &mut NoHooks).unwrap();

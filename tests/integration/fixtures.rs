@@ -49,11 +49,14 @@ fn presets_that_parse_but_cannot_be_built_say_why() {
     let profile = Profile::builtin_sim(&[]).unwrap();
     for (path, expect) in fixtures("tests/invalid_presets/build_errors") {
         let preset = Preset::load(&path).unwrap();
-        let msg = build_from_preset(&preset, &profile.pendulum, 0).err().expect("must fail").to_string();
+        let msg = build_from_preset(&preset, &profile.pendulum, profile.torque_limit, 0)
+            .err()
+            .expect("must fail")
+            .to_string();
         assert!(msg.contains(&expect), "{}: {msg}", path.display());
     }
     // the NaN trajectory names its file and line
     let p = Preset::load(&repo("tests/invalid_presets/build_errors/nan_trajectory.toml")).unwrap();
-    let msg = build_from_preset(&p, &profile.pendulum, 0).err().unwrap().to_string();
+    let msg = build_from_preset(&p, &profile.pendulum, profile.torque_limit, 0).err().unwrap().to_string();
     assert!(msg.contains("nan.csv:3") && msg.contains("'pos'"), "{msg}");
 }

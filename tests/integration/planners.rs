@@ -17,7 +17,7 @@ fn plan(preset: &str, sets: &[&str]) -> (Profile, PlanPreset, Plan) {
     let profile = Profile::builtin_sim(&[]).unwrap();
     let overrides: Vec<Override> = sets.iter().map(|s| s.parse().unwrap()).collect();
     let preset = PlanPreset::load(&crate::repo(&format!("planners/{preset}.toml")), &overrides).unwrap();
-    let plan = preset.planner(&profile.pendulum).unwrap().plan(&mut |_| {}).unwrap();
+    let plan = preset.planner(&profile.pendulum, profile.torque_limit).unwrap().plan(&mut |_| {}).unwrap();
     (profile, preset, plan)
 }
 
@@ -31,13 +31,13 @@ fn check(preset: &str, sets: &[&str]) -> (Profile, Plan, (f64, f64)) {
     let (th, om) = plan.trajectory.final_state();
     let (e_th, e_om) = errors(th, om);
     assert!(e_th < 0.05 && e_om < 0.1, "{preset}: plan ends at [{th}, {om}]");
-    let tl = p.torque_limit_nm.unwrap_or(profile.pendulum.torque_limit_nm);
+    let tl = p.torque_limit_nm.unwrap_or(profile.torque_limit.nm());
     assert!(
         plan.trajectory.max_abs_torque_nm() <= tl + 1e-9,
         "{preset}: max |τ| {}",
         plan.trajectory.max_abs_torque_nm()
     );
-    let limits = check_limits(&plan.trajectory, profile.pendulum.torque_limit_nm, profile.safety.max_velocity_rad_s);
+    let limits = check_limits(&plan.trajectory, profile.torque_limit.nm(), profile.safety.max_velocity_rad_s);
     assert!(limits.within_limits, "{preset}: {limits:?}");
     let x = replay_open_loop(&profile.pendulum, &plan.trajectory);
     let replay = errors(x.theta_rad, x.omega_rad_s);
@@ -49,15 +49,15 @@ fn check(preset: &str, sets: &[&str]) -> (Profile, Plan, (f64, f64)) {
 fn tvlqr_follows(profile: &Profile, plan: &Plan, name: &str) {
     let traj = Arc::new(plan.trajectory.clone());
     let w = TvlqrWeights { q_diag: [10.0, 1.0], r: 2.0, qf_diag: None };
-    let mut c = Tvlqr::new(profile.pendulum, traj.clone(), w).unwrap();
+    let mut c = Tvlqr::new(profile.pendulum, profile.torque_limit, traj.clone(), w).unwrap();
     let spec = SimSpec { t0_s: 0.0, tf_s: traj.end_time_s() + 5.0, dt_s: 0.01, integrator: Scheme::Rk4 };
-    let r = simulate(&profile.pendulum, State::DOWN, &spec, &mut c, &mut NoHooks).unwrap();
+    let r = simulate(&profile.reference_plant(), State::DOWN, &spec, &mut c, &mut NoHooks).unwrap();
     let n = r.len();
     for x in &r.states[n - 100..] {
         let (e_th, e_om) = errors(x.theta_rad, x.omega_rad_s);
         assert!(e_th < 0.05 && e_om < 0.1, "{name}: TVLQR does not hold the top: {x:?}");
     }
-    assert!(r.max_abs_torque_nm() <= profile.pendulum.torque_limit_nm + 1e-12);
+    assert!(r.max_abs_torque_nm() <= profile.torque_limit.nm() + 1e-12);
 }
 
 #[test]
@@ -112,7 +112,7 @@ fn ilqr_mpc_swings_up_and_holds_with_the_benchmark_parameters() {
     let profile = Profile::builtin_sim(&[]).unwrap();
     let (mut c, _) = build_controller("ilqr-mpc", &profile).unwrap();
     let spec = SimSpec { t0_s: 0.0, tf_s: 10.0, dt_s: 0.02, integrator: Scheme::Rk4 };
-    let r = simulate(&profile.pendulum, State::DOWN, &spec, c.as_mut(), &mut NoHooks).unwrap();
+    let r = simulate(&profile.reference_plant(), State::DOWN, &spec, c.as_mut(), &mut NoHooks).unwrap();
     let near = |x: &State| errors(x.theta_rad, x.omega_rad_s).0 < 0.1 && x.omega_rad_s.abs() < 0.1;
     let first = r.states.iter().position(near).expect("reaches the top");
     assert!(r.time_s[first] < 5.0, "up at {} s", r.time_s[first]);
@@ -127,7 +127,7 @@ fn every_shipped_planner_preset_loads() {
         let p = e.unwrap().path();
         if p.extension().is_some_and(|x| x == "toml") {
             let preset = PlanPreset::load(&p, &[]).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-            preset.planner(&profile.pendulum).unwrap();
+            preset.planner(&profile.pendulum, profile.torque_limit).unwrap();
         }
     }
 }
@@ -206,7 +206,7 @@ fn dircol_converges_from_a_cold_start() {
         let sets: Vec<Override> =
             [format!("plan.n={n}"), "plan.warm_start=false".into()].iter().map(|s| s.parse().unwrap()).collect();
         let preset = PlanPreset::load(&crate::repo("planners/dircol-swingup.toml"), &sets).unwrap();
-        let plan = preset.planner(&profile.pendulum).unwrap().plan(&mut |_| {}).unwrap();
+        let plan = preset.planner(&profile.pendulum, profile.torque_limit).unwrap().plan(&mut |_| {}).unwrap();
         assert!(plan.converged, "N {n}: {}", plan.info.status);
         let t = plan.trajectory.time_s();
         if n == 20 {

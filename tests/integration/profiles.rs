@@ -21,7 +21,7 @@ fn every_shipped_profile_loads() {
     let bench = Profile::load(&repo("profiles/dfki-bench.toml"), &[]).unwrap();
     assert_eq!(bench.motor.backend, MotorBackend::Can);
     assert_eq!(bench.pendulum.damping_nms, 0.35);
-    assert_eq!(bench.pendulum.torque_limit_nm, 1.0);
+    assert_eq!(bench.torque_limit.nm(), 1.0);
     assert_eq!(bench.loop_.rate_hz, 200.0);
 }
 
@@ -69,7 +69,8 @@ fn every_shipped_preset_builds() {
     assert!(presets.len() >= 15, "{presets:?}");
     for path in presets {
         let p = Preset::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        build_from_preset(&p, &profile.pendulum, 0).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        build_from_preset(&p, &profile.pendulum, profile.torque_limit, 0)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     }
     for name in ["energy-shaping-lqr", "energy-shaping", "lqr", "gravity-compensation", "pid", "tvlqr"] {
         assert!(repo(&format!("controllers/{name}.toml")).is_file(), "{name}.toml is shipped");
