@@ -14,6 +14,8 @@ pub enum Mode {
     Sim,
     /// The real motor over CAN.
     Hardware,
+    /// The AK80-6 emulator behind the real driver (the CAN path, no hardware).
+    Virtual,
 }
 
 /// The profile facts the console shows.
@@ -129,6 +131,28 @@ pub struct AppState {
     pub planning: Option<(String, usize, f64)>,
     /// The planner preset `g` runs.
     pub planner: String,
+    /// The pre-flight run before the session (can and virtual backends).
+    pub preflight: Option<PreflightView>,
+    /// The pre-flight overlay is shown (at start on can and virtual, then with its key).
+    pub show_preflight: bool,
+}
+
+/// The pre-flight as the console shows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PreflightView {
+    /// (pass, name, value, bound) per check.
+    pub checks: Vec<(bool, String, String, String)>,
+    /// Every check passed.
+    pub pass: bool,
+    /// `--override-preflight`: arming is allowed despite failures (recorded).
+    pub overridden: bool,
+}
+
+impl PreflightView {
+    /// Arming is refused: a check failed and the operator did not override.
+    pub fn blocks_arm(&self) -> bool {
+        !self.pass && !self.overridden
+    }
 }
 
 /// Seconds of history in the charts.
@@ -160,6 +184,8 @@ impl AppState {
             quitting: false,
             planning: None,
             planner: "ilqr-swingup".into(),
+            preflight: None,
+            show_preflight: false,
         }
     }
 

@@ -37,9 +37,11 @@ pub enum Binding {
     Quit,
     /// Plan a swing-up in the background (offered as a TVLQR controller).
     Plan,
+    /// Show or hide the pre-flight checks.
+    Preflight,
 }
 
-const NAMES: [(&str, Binding, &str); 13] = [
+const NAMES: [(&str, Binding, &str); 14] = [
     ("arm", Binding::Arm, "a"),
     ("start", Binding::Start, "s"),
     ("load", Binding::Load, "enter"),
@@ -53,6 +55,7 @@ const NAMES: [(&str, Binding, &str); 13] = [
     ("help", Binding::Help, "?"),
     ("quit", Binding::Quit, "q"),
     ("plan", Binding::Plan, "g"),
+    ("preflight", Binding::Preflight, "f"),
 ];
 
 impl Binding {

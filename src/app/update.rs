@@ -1,7 +1,7 @@
 //! The pure update: (state, event) → state', actions. Keys are interpreted here except the
 //! e-stop, which the input task has already sent straight to the latch.
 
-use super::app_state::{AppState, Confirm, Mode};
+use super::app_state::{AppState, Confirm, Mode, PreflightView};
 use super::keys::{Binding, is_estop};
 use crate::plant::wrap_pi;
 use crate::runtime::config::DEFAULT_REST_VELOCITY_RAD_S;
@@ -120,6 +120,10 @@ fn on_key(s: &mut AppState, k: KeyEvent) -> Vec<Action> {
         s.quitting = true;
         return vec![Action::EStop, Action::Quit];
     }
+    if s.show_preflight && s.confirm.is_none() && s.keys.binding(k.code) != Some(Binding::Arm) {
+        s.show_preflight = false; // a modal: any key closes it (the e-stop keys act above)
+        return Vec::new();
+    }
     if let Some(c) = s.confirm.take() {
         return match (k.code, c) {
             (KeyCode::Char('y' | 'Y'), Confirm::Arm) => vec![Action::Arm],
@@ -151,6 +155,17 @@ fn on_binding(s: &mut AppState, b: Binding) -> Vec<Action> {
             s.log_line(format!("planning with '{}' …", s.planner));
             return vec![Action::Plan(s.planner.clone())];
         }
+        Binding::Preflight if s.preflight.is_none() => {
+            s.log_line("no pre-flight: the simulated motor has no bench to check".into())
+        }
+        Binding::Preflight => s.show_preflight = !s.show_preflight,
+        Binding::Arm if s.preflight.as_ref().is_some_and(PreflightView::blocks_arm) => {
+            let failed = s.preflight.as_ref().map_or(0, |p| p.checks.iter().filter(|c| !c.0).count());
+            s.show_preflight = true;
+            s.log_line(format!(
+                "arm refused: {failed} pre-flight check(s) failed (see the pre-flight screen; restart with                  --override-preflight to arm anyway, recorded)"
+            ));
+        }
         Binding::Arm if s.mode == Mode::Hardware => {
             s.confirm = Some(Confirm::Arm);
         }
@@ -179,7 +194,7 @@ fn on_binding(s: &mut AppState, b: Binding) -> Vec<Action> {
                 return vec![Action::Reset];
             }
         }
-        Binding::KickPlus | Binding::KickMinus if s.mode == Mode::Hardware => {
+        Binding::KickPlus | Binding::KickMinus if s.mode != Mode::Sim => {
             s.log_line("kicks exist only in simulation".into());
         }
         Binding::KickPlus => return vec![Action::Kick(KICK.0, KICK.1)],

@@ -116,6 +116,54 @@ pub fn parse_seconds(s: &str) -> Result<f64, String> {
     }
 }
 
+/// Open the session's motor after its pre-flight (can and virtual backends; see
+/// `crate::session::open_checked`): the checks are printed to stderr, a failure refuses with
+/// exit 1 unless `override_failures`. The recording directory checked is the one the
+/// session's files go to.
+pub fn open_for_session(
+    profile: &crate::config::Profile,
+    backend: crate::config::MotorBackend,
+    x0: Option<crate::plant::State>,
+    controller: &str,
+    rec: &RecordArgs,
+    duration_s: f64,
+    override_failures: bool,
+) -> Result<crate::session::Cleared, CliError> {
+    use crate::session::{PreflightInputs, PreflightRefusal, open_checked};
+    let file = rec.record.as_ref().or(rec.csv.as_ref()).filter(|p| !is_stdout(p));
+    let inputs = PreflightInputs {
+        controller: (controller != "none").then(|| controller.to_string()),
+        recording_dir: file.map(|f| {
+            f.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new(".")).to_path_buf()
+        }),
+        duration_s,
+    };
+    match open_checked(profile, backend, x0, &inputs, override_failures) {
+        Ok(c) => {
+            if let Some(p) = &c.preflight {
+                errln!("{}", p.table().trim_end());
+                if c.overridden {
+                    errln!("pre-flight failures OVERRIDDEN by --override-preflight (recorded)");
+                }
+            }
+            Ok(c)
+        }
+        Err(PreflightRefusal::Failed(p)) => {
+            errln!("{}", p.table().trim_end());
+            Err(CliError::Failed(PreflightRefusal::Failed(p).to_string()))
+        }
+        Err(e) => Err(CliError::Failed(e.to_string())),
+    }
+}
+
+/// The pre-flight and how the virtual motor was left, for JSON summaries and recordings.
+pub fn preflight_json(c: Option<&crate::session::Preflight>, overridden: bool) -> serde_json::Value {
+    match c {
+        Some(p) => serde_json::json!({"checks": p.checks, "pass": p.pass, "overridden": overridden}),
+        None => serde_json::Value::Null,
+    }
+}
+
 /// On a terminal, ask the operator to confirm driving the real motor of `profile` (anything
 /// but `yes` refuses); off a terminal, `--hardware` alone is the confirmation.
 pub fn confirm_hardware(profile: &crate::config::Profile) -> Result<(), CliError> {

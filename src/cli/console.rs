@@ -13,7 +13,8 @@ use super::common::ProfileArgs;
 use super::console_plan::{self, PlanMsg};
 use super::paths::write_json_atomic;
 use crate::app::keys::{KeyMap, is_estop};
-use crate::app::{Action, AppEvent, AppState, Mode, PresetEntry, ProfileSummary, update};
+use crate::app::{Action, AppEvent, AppState, Mode, PreflightView, PresetEntry, ProfileSummary, update};
+use crate::config::MotorBackend;
 use crate::config::Profile;
 use crate::controllers::build::{build_controller, list_presets};
 use crate::controllers::preset::Preset;
@@ -58,6 +59,9 @@ pub struct ConsoleArgs {
     /// Recording sinks (as `pendulum run`; the .rrd footer is left out, the session being unbounded).
     #[command(flatten)]
     pub rec: super::common::RecordArgs,
+    /// Allow arming although pre-flight checks (can and virtual backends) failed; recorded.
+    #[arg(long)]
+    pub override_preflight: bool,
     /// The planner preset the `g` key runs (planners/*.toml).
     #[arg(long, default_value = "ilqr-swingup")]
     pub planner: String,
@@ -106,14 +110,45 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let (presets, skipped) = preset_entries();
     let initial = a.controller.clone().unwrap_or_else(|| "energy-shaping-lqr".into());
     let (controller, _) = build_controller(&initial, &profile).map_err(CliError::input)?;
-    let opened = crate::session::open_motor(&profile, mode == Mode::Hardware, None).map_err(CliError::failed)?;
-    let mut builder = SessionBuilder::new(SessionConfig::from_profile(&profile));
-    let events = builder.events(1024);
-    let latch = EStopLatch::new();
-    let meta = crate::session::session_meta(&profile, &initial, if a.hardware { "can" } else { "sim" });
+    let backend = crate::session::choose_backend(&profile, a.hardware, a.sim).map_err(CliError::Input)?;
     // A hardware session is recorded unless asked not to (checked writable before anything runs).
     let rec = a.rec.or_default(&profile, mode == Mode::Hardware, &initial)?;
     super::paths::Files::new().record(&rec).check()?;
+    // The pre-flight runs before the session exists (the motor is only read); its verdict
+    // gates the arm key inside the console, where the operator sees it.
+    let inputs = crate::session::PreflightInputs {
+        controller: Some(initial.clone()).filter(|c| c != "none"),
+        recording_dir: rec
+            .record
+            .as_ref()
+            .or(rec.csv.as_ref())
+            .and_then(|f| f.parent())
+            .map(|d| if d.as_os_str().is_empty() { std::path::PathBuf::from(".") } else { d.to_path_buf() }),
+        duration_s: 600.0,
+    };
+    let cleared = crate::session::open_checked(&profile, backend, None, &inputs, true)
+        .map_err(|e| CliError::Failed(e.to_string()))?;
+    let opened = cleared.opened;
+    let preflight = cleared.preflight.map(|p| PreflightView {
+        checks: p.checks.iter().map(|c| (c.pass, c.name.to_string(), c.value.clone(), c.bound.clone())).collect(),
+        pass: p.pass,
+        overridden: a.override_preflight,
+    });
+    let mut builder = SessionBuilder::new(SessionConfig::from_profile(&profile));
+    let events = builder.events(1024);
+    let latch = EStopLatch::new();
+    let mut meta = crate::session::session_meta(&profile, &initial, backend.as_str());
+    if let Some(p) = &preflight {
+        let checks: Vec<_> = p
+            .checks
+            .iter()
+            .map(|c| serde_json::json!({"name": c.1, "pass": c.0, "value": c.2, "bound": c.3}))
+            .collect();
+        meta = meta.with(
+            "preflight",
+            serde_json::json!({"checks": checks, "pass": p.pass, "overridden": p.overridden}).to_string(),
+        );
+    }
     let recorder = crate::session::start_recording(&mut builder, &rec.sinks(None), &meta, 8192, None, &latch)
         .map_err(CliError::Failed)?;
     let handle = builder
@@ -125,6 +160,15 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     state.keys = keys;
     state.color = std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
     state.planner = a.planner.clone();
+    state.show_preflight = preflight.is_some();
+    if let Some(p) = &preflight {
+        state.log_line(match (p.pass, p.overridden) {
+            (true, _) => "pre-flight: all checks pass".into(),
+            (false, true) => "pre-flight FAILED, overridden (--override-preflight, recorded)".into(),
+            (false, false) => "pre-flight FAILED: arming refused (f shows the checks)".into(),
+        });
+    }
+    state.preflight = preflight;
     for s in skipped {
         state.log_line(s);
     }
@@ -135,10 +179,11 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
 
 /// The console asks for its confirmation when arming on hardware (in the UI).
 fn mode_of(profile: &Profile, hardware: bool, sim: bool) -> Result<Mode, CliError> {
-    match crate::session::drives_hardware(profile, hardware, sim).map_err(CliError::Input)? {
-        true => Ok(Mode::Hardware),
-        false => Ok(Mode::Sim),
-    }
+    Ok(match crate::session::choose_backend(profile, hardware, sim).map_err(CliError::Input)? {
+        MotorBackend::Can => Mode::Hardware,
+        MotorBackend::Virtual => Mode::Virtual,
+        MotorBackend::Sim => Mode::Sim,
+    })
 }
 
 /// The selectable presets; presets that fail to load are listed in the log instead.

@@ -10,9 +10,11 @@ pub mod console_plan;
 pub mod controllers;
 pub mod leaderboard;
 pub mod motor;
+pub mod motor_tools;
 pub mod paths;
 pub mod plan;
 pub mod plot;
+pub mod preflight;
 pub mod replay;
 pub mod run;
 pub mod script;
@@ -54,8 +56,10 @@ pub enum Command {
     Script(script::ScriptArgs),
     /// Summarise a recording and re-run a controller against it offline.
     Replay(replay::ReplayArgs),
-    /// Encode MIT commands and decode motor replies (bench debugging).
+    /// Bring-up tools (status, enable, disable, zero, profile) and the MIT codecs (encode, decode).
     Motor(motor::MotorArgs),
+    /// Pre-flight checks of the profile's motor, link, limits and paths (exit 0 iff all pass).
+    Preflight(preflight::PreflightArgs),
     /// Emulate the AK80-6 and its pendulum on a (v)CAN interface.
     VirtualMotor(virtual_motor::VirtualMotorArgs),
 }
@@ -82,6 +86,7 @@ pub fn main() -> ExitCode {
         Some(Command::Script(a)) => script::run(&a),
         Some(Command::Replay(a)) => replay::run(&a),
         Some(Command::Motor(a)) => motor::run(&a),
+        Some(Command::Preflight(a)) => preflight::run(&a),
         Some(Command::VirtualMotor(a)) => virtual_motor::run(&a),
         None => console::run(&console::ConsoleArgs::default()),
     };

@@ -1,4 +1,5 @@
-//! `pendulum motor encode|decode`: the MIT command and reply codecs, for bench debugging.
+//! `pendulum motor encode|decode`: the MIT command and reply codecs, for bench debugging; the
+//! bring-up tools `status|enable|disable|zero|profile` are in [`super::motor_tools`].
 //!
 //! `encode` prints the 8 command bytes exactly as the driver puts them on the wire (the
 //! variant's axis direction applied, values clamped to its ranges, with a note on stderr
@@ -58,6 +59,31 @@ pub enum MotorAction {
         #[arg(long)]
         json: bool,
     },
+    /// Read the motor's state without entering motor mode: id, position, velocity, torque,
+    /// temperature and error code where the variant reports them, round-trip time.
+    Status(super::motor_tools::ToolArgs),
+    /// Enable with the safe sequence, hold zero torque while printing the replies, then disable.
+    Enable {
+        /// Profile, backend flags, `--json`.
+        #[command(flatten)]
+        tool: super::motor_tools::ToolArgs,
+        /// How long to hold zero torque, s.
+        #[arg(long, default_value_t = 1.0, value_parser = super::motor_tools::parse_hold)]
+        hold: f64,
+    },
+    /// The disable sequence (zero command, exit motor mode), verified by the replies.
+    Disable(super::motor_tools::ToolArgs),
+    /// Set the encoder zero at the current pose (refused while the pendulum moves) and verify it.
+    Zero(super::motor_tools::ToolArgs),
+    /// The link profiler: N zero-torque exchanges as fast as possible; rate, round trip, misses.
+    Profile {
+        /// Profile, backend flags, `--json`.
+        #[command(flatten)]
+        tool: super::motor_tools::ToolArgs,
+        /// Exchanges to send.
+        #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+        exchanges: u64,
+    },
 }
 
 fn spec(name: &str) -> Result<&'static MotorSpec, CliError> {
@@ -86,7 +112,13 @@ pub fn parse_hex(parts: &[String]) -> Result<Vec<u8>, CliError> {
 
 /// Run `pendulum motor`.
 pub fn run(a: &MotorArgs) -> Result<ExitCode, CliError> {
+    use super::motor_tools as tools;
     match &a.action {
+        MotorAction::Status(t) => return tools::status(t),
+        MotorAction::Enable { tool, hold } => return tools::enable(tool, *hold),
+        MotorAction::Disable(t) => return tools::disable(t),
+        MotorAction::Zero(t) => return tools::zero(t),
+        MotorAction::Profile { tool, exchanges } => return tools::profile(tool, *exchanges),
         MotorAction::Encode { p, v, kp, kd, tau, motor, reference } => {
             let s = spec(motor)?;
             for (name, x) in [("P", p), ("V", v), ("KP", kp), ("KD", kd), ("TAU", tau)] {

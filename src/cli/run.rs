@@ -57,6 +57,9 @@ pub struct RunArgs {
     /// Write a JSON summary.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// Arm even if the pre-flight checks (can and virtual backends) fail; recorded.
+    #[arg(long)]
+    pub override_preflight: bool,
     /// Recording sinks.
     #[command(flatten)]
     pub rec: RecordArgs,
@@ -78,10 +81,16 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     let profile = a.profile.load()?;
     let (controller, _) = build_controller(&a.controller, &profile).map_err(CliError::input)?;
     let x0 = a.x0.unwrap_or(profile.sim.x0);
-    let on_hardware = session::drives_hardware(&profile, a.hardware, a.sim).map_err(CliError::Input)?;
+    let backend = session::choose_backend(&profile, a.hardware, a.sim).map_err(CliError::Input)?;
+    let on_hardware = backend == MotorBackend::Can;
     if on_hardware && (a.fast || a.x0.is_some()) {
         return Err(CliError::Input(
             "--fast and --x0 need the simulated motor (the profile's backend is \"can\"; add --sim)".into(),
+        ));
+    }
+    if a.fast && backend == MotorBackend::Virtual && profile.virtual_.realtime {
+        return Err(CliError::Input(
+            "--fast needs the virtual motor in lockstep ('virtual.realtime' = true runs on wall time)".into(),
         ));
     }
     if on_hardware {
@@ -90,7 +99,17 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     // A hardware session is recorded unless asked not to (checked writable before anything runs).
     let rec = a.rec.or_default(&profile, on_hardware, &a.controller)?;
     super::paths::Files::new().record(&rec).check()?;
-    let opened = crate::session::open_motor(&profile, on_hardware, Some(x0)).map_err(CliError::failed)?;
+    let cleared = super::common::open_for_session(
+        &profile,
+        backend,
+        Some(x0),
+        &a.controller,
+        &rec,
+        a.duration,
+        a.override_preflight,
+    )?;
+    let preflight = super::common::preflight_json(cleared.preflight.as_ref(), cleared.overridden);
+    let opened = cleared.opened;
     let signal = Arc::new(AtomicUsize::new(0));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
         signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
@@ -109,7 +128,10 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
         builder = builder.clock(Box::new(clock));
         grant = Some(Box::new(move || credits.grant(1)));
     }
-    let meta = session::session_meta(&profile, &a.controller, if on_hardware { "can" } else { "sim" });
+    let mut meta = session::session_meta(&profile, &a.controller, backend.as_str());
+    if !preflight.is_null() {
+        meta = meta.with("preflight", preflight.to_string());
+    }
     let latch = EStopLatch::new();
     let recording =
         session::start_recording(&mut builder, &rec.sinks(Some(a.duration)), &meta, RECORDER_CAPACITY, grant, &latch)
@@ -135,7 +157,12 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     supervise(&handle, &signal);
     let report = handle.join().map_err(CliError::failed)?;
     let recorded = recording.finish(&report).map_err(CliError::Failed)?;
-    let summary = summary_json(a, &profile, x0, &report, &recorded);
+    let emulator = opened.emulator.and_then(session::emulator_end);
+    let mut summary = summary_json(a, &profile, x0, &report, &recorded);
+    summary["backend"] = json!(backend.as_str());
+    summary["preflight"] = preflight;
+    summary["emulator"] = json!(emulator);
+    summary["software"] = json!(format!("{} ({})", env!("CARGO_PKG_VERSION"), env!("PENDULUM_GIT_COMMIT")));
     if let Some(path) = &a.json {
         write_json_atomic(path, &summary)?;
     }
@@ -247,7 +274,6 @@ fn summary_json(
         "profile": profile.name,
         "profile_hash": profile.hash(),
         "controller": a.controller,
-        "backend": if profile.motor.backend == MotorBackend::Can && a.hardware && !a.sim { "can" } else { "sim" },
         "rate_hz": profile.loop_.rate_hz,
         "duration_s": a.duration,
         "fast": a.fast,

@@ -23,6 +23,9 @@ pub struct ScriptArgs {
     /// Recording sinks.
     #[command(flatten)]
     pub rec: super::common::RecordArgs,
+    /// Arm even if the pre-flight checks (can and virtual backends) fail; recorded.
+    #[arg(long)]
+    pub override_preflight: bool,
     /// Write the outcome as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -59,6 +62,7 @@ pub fn run(a: &ScriptArgs) -> Result<ExitCode, CliError> {
         hardware: a.hardware,
         sim: a.sim,
         signal: Some(signal),
+        override_preflight: a.override_preflight,
     };
     let out = run_scenario(&sc, &opts).map_err(|e| match e {
         ScriptError::Input(m) => CliError::Input(m),
@@ -126,5 +130,7 @@ fn outcome_json(out: &ScriptOutcome) -> serde_json::Value {
         "recording": out.recording,
         "loop": r.stats,
         "wall_s": out.wall_s,
+        "preflight": super::common::preflight_json(out.preflight.as_ref().map(|p| &p.0), out.preflight.as_ref().is_some_and(|p| p.1)),
+        "software": format!("{} ({})", env!("CARGO_PKG_VERSION"), env!("PENDULUM_GIT_COMMIT")),
     })
 }

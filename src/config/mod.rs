@@ -10,6 +10,7 @@ pub mod overrides;
 pub mod profile;
 pub mod raw;
 pub mod source;
+pub mod virtual_section;
 
 pub use error::ConfigError;
 pub use overrides::Override;
@@ -18,3 +19,4 @@ pub use profile::{
     SimMotorConfig,
 };
 pub use source::SourceText;
+pub use virtual_section::VirtualConfig;

@@ -26,6 +26,20 @@ pub enum MotorBackend {
     Sim,
     /// The real motor over SocketCAN.
     Can,
+    /// The AK80-6 firmware emulator on an in-process CAN bus, through the real driver and
+    /// codec (`[virtual]`): the CAN path without hardware.
+    Virtual,
+}
+
+impl MotorBackend {
+    /// The profile's spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MotorBackend::Sim => "sim",
+            MotorBackend::Can => "can",
+            MotorBackend::Virtual => "virtual",
+        }
+    }
 }
 
 /// `[motor]`.
@@ -144,6 +158,9 @@ pub struct Profile {
     pub safety: SafetyLimits,
     /// Simulated motor.
     pub sim: SimMotorConfig,
+    /// The firmware emulator of the virtual backend.
+    #[serde(rename = "virtual")]
+    pub virtual_: super::virtual_section::VirtualConfig,
     /// Recording.
     pub recording: RecordingConfig,
     /// Console.
@@ -270,6 +287,7 @@ fn validate(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<Profile, ConfigError> {
     let loop_ = validate_loop(ctx, raw, motor_spec)?;
     let safety = validate_safety(ctx, raw, motor_spec)?;
     let sim = validate_sim(ctx, raw)?;
+    let virtual_ = super::virtual_section::validate_virtual(ctx, &raw.virtual_)?;
     validate_gains(
         ctx,
         raw,
@@ -287,6 +305,7 @@ fn validate(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<Profile, ConfigError> {
         loop_,
         safety,
         sim,
+        virtual_,
         recording: RecordingConfig {
             directory: raw.recording.directory.as_ref().map_or_else(|| "recordings".into(), |d| d.get_ref().into()),
         },
@@ -382,8 +401,10 @@ fn validate_motor(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<M
         Some(f) => match f.get_ref().as_str() {
             "sim" => MotorBackend::Sim,
             "can" => MotorBackend::Can,
+            "virtual" => MotorBackend::Virtual,
             _ => {
-                return Err(invalid(ctx, "motor.backend", f, "is not a backend (accepted: \"sim\", \"can\")".into()));
+                let accepted = "is not a backend (accepted: \"sim\", \"can\", \"virtual\")";
+                return Err(invalid(ctx, "motor.backend", f, accepted.into()));
             }
         },
     };

@@ -118,6 +118,30 @@ raw_section!(
 );
 
 raw_section!(
+    /// `[virtual]`: the firmware emulator of `motor.backend = "virtual"`.
+    RawVirtual {
+        /// drop every k-th reply
+        drop_every: i64,
+        /// send every k-th reply late
+        late_every: i64,
+        /// corrupt every k-th reply
+        corrupt_every: i64,
+        /// another motor's id in every k-th reply
+        wrong_id_every: i64,
+        /// no reply from this frame on
+        silence_after: i64,
+        /// error code reported from `error_code_after` on
+        error_code: i64,
+        /// the frame the error code starts at
+        error_code_after: i64,
+        /// firmware command watchdog, ms
+        watchdog_ms: i64,
+        /// physics with wall time instead of one period per command
+        realtime: bool,
+    }
+);
+
+raw_section!(
     /// `[console]`.
     RawConsole {
         /// s a controller build may take before the console gives up on it
@@ -158,6 +182,9 @@ pub struct RawProfile {
     /// `[sim]`
     #[serde(default)]
     pub sim: RawSim,
+    /// `[virtual]`
+    #[serde(default, rename = "virtual")]
+    pub virtual_: RawVirtual,
     /// `[recording]`
     #[serde(default)]
     pub recording: RawRecording,
@@ -185,6 +212,7 @@ impl RawProfile {
         add("loop", self.loop_.merge(other.loop_));
         add("safety", self.safety.merge(other.safety));
         add("sim", self.sim.merge(other.sim));
+        add("virtual", self.virtual_.merge(other.virtual_));
         add("console", self.console.merge(other.console));
         add("recording", self.recording.merge(other.recording));
         set

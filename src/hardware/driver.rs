@@ -105,6 +105,25 @@ impl<T: CanTransport> CanMotor<T> {
         })
     }
 
+    /// Read the motor's state without entering motor mode: one zero command (kp, kd, τ all 0),
+    /// which the firmware answers with its state and, outside motor mode, ignores (in motor
+    /// mode it replaces a stored command with zero — the safe side).
+    pub fn read(&mut self) -> Result<MotorState, HwError> {
+        let sent = Instant::now();
+        let r = self.transact(&ZERO_COMMAND, self.reply_timeout.max(ENABLE_REPLY_TIMEOUT))?;
+        self.state_of(&r, sent)
+    }
+
+    /// Whether the driver has the motor in motor mode.
+    pub fn is_enabled(&self) -> bool {
+        self.enabled
+    }
+
+    /// The variant.
+    pub fn spec(&self) -> &MotorSpec {
+        &self.spec
+    }
+
     /// Set the encoder zero at the current pose and verify it (motor must be disabled).
     pub fn set_zero(&mut self) -> Result<(), HwError> {
         if self.enabled {

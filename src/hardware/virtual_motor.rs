@@ -116,6 +116,11 @@ impl VirtualMotor {
         self.cmd
     }
 
+    /// The variant it emulates.
+    pub fn spec(&self) -> &MotorSpec {
+        &self.spec
+    }
+
     /// Frames received so far.
     pub fn frames(&self) -> u64 {
         self.frames

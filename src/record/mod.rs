@@ -51,7 +51,7 @@ pub enum RecordError {
 pub struct RecordingMeta {
     /// Rerun recording id.
     pub recording_id: String,
-    /// `pendulum` version.
+    /// `pendulum` version and the git commit it was built from.
     pub software_version: String,
     /// Profile name.
     pub profile_name: String,
@@ -75,7 +75,7 @@ impl RecordingMeta {
         let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_millis());
         Self {
             recording_id: format!("pendulum-{stamp}-{}", std::process::id()),
-            software_version: env!("CARGO_PKG_VERSION").to_string(),
+            software_version: format!("{} ({})", env!("CARGO_PKG_VERSION"), env!("PENDULUM_GIT_COMMIT")),
             profile_name: profile.name.clone(),
             profile_hash: profile.hash(),
             profile_json: serde_json::to_string_pretty(profile).unwrap_or_default(),

@@ -319,6 +319,8 @@ impl Runner {
             compute_s: 0.0,
             round_trip_s: m.round_trip_s,
             link: self.motor.link_stats(),
+            temperature_c: m.temperature_c,
+            motor_error_code: m.error_code,
         }
     }
 

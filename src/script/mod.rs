@@ -19,6 +19,7 @@ mod steps;
 
 pub use checks::{Check, Tracker};
 
+use crate::config::MotorBackend;
 use crate::config::Profile;
 use crate::controllers::{Controller, build_controller};
 use crate::record::{Recorder, RecorderConfig, RecorderSummary, RecordingMeta};
@@ -55,6 +56,8 @@ pub struct ScriptOptions {
     pub hardware: bool,
     /// Stop on these signals (shared with the caller's handler); `None`: no signal handling.
     pub signal: Option<Arc<AtomicUsize>>,
+    /// Arm even if the pre-flight (can and virtual backends) fails; recorded.
+    pub override_preflight: bool,
 }
 
 /// The result of a scenario.
@@ -74,6 +77,9 @@ pub struct ScriptOutcome {
     pub wall_s: f64,
     /// Profile name and hash.
     pub profile: (String, String),
+    /// The pre-flight run before arming (can and virtual backends) and whether its failures
+    /// were overridden.
+    pub preflight: Option<(crate::session::Preflight, bool)>,
 }
 
 impl ScriptOutcome {
@@ -102,6 +108,7 @@ struct Prepared {
     controller: Box<dyn Controller>,
     switches: Vec<Box<dyn Controller>>,
     motor: crate::session::OpenedMotor,
+    preflight: Option<(crate::session::Preflight, bool)>,
     mode: Mode,
 }
 
@@ -115,19 +122,38 @@ fn prepare(sc: &Scenario, opts: &ScriptOptions) -> Result<Prepared, ScriptError>
             switches.push(build_controller(name, &profile).map_err(|e| at(&e))?.0);
         }
     }
-    let on_hardware = crate::session::drives_hardware(&profile, opts.hardware, opts.sim).map_err(|e| at(&e))?;
+    let backend = crate::session::choose_backend(&profile, opts.hardware, opts.sim).map_err(|e| at(&e))?;
     let perturbs = sc.steps.iter().any(|s| matches!(s, Step::Perturb { .. }));
-    if on_hardware && (sc.x0.is_some() || perturbs || sc.mode == Some(Mode::Fast)) {
+    if backend == MotorBackend::Can && (sc.x0.is_some() || perturbs || sc.mode == Some(Mode::Fast)) {
         return Err(at(
             &"'x0', 'perturb' and mode \"fast\" need the simulated motor (the profile's backend is \"can\")",
         ));
     }
-    let motor = crate::session::open_motor(&profile, on_hardware, sc.x0).map_err(|e| match e {
-        crate::session::SessionError::Sim(e) => input(e),
-        e => ScriptError::Failed(e.to_string()),
-    })?;
-    let mode = if on_hardware { Mode::Paced } else { sc.mode.unwrap_or(Mode::Fast) };
-    Ok(Prepared { profile, controller, switches, motor, mode })
+    if backend == MotorBackend::Virtual && perturbs {
+        return Err(at(&"'perturb' needs the simulated motor (the profile's backend is \"virtual\")"));
+    }
+    if backend == MotorBackend::Virtual && profile.virtual_.realtime && sc.mode == Some(Mode::Fast) {
+        return Err(at(&"mode \"fast\" needs an emulator in lockstep ('virtual.realtime' = true runs on wall time)"));
+    }
+    let inputs = crate::session::PreflightInputs {
+        controller: (sc.controller != "none").then(|| sc.controller.clone()),
+        recording_dir: None, // the command line checked its outputs before anything ran
+        duration_s: sc.max_duration_s,
+    };
+    let cleared = crate::session::open_checked(&profile, backend, sc.x0, &inputs, opts.override_preflight).map_err(
+        |e| match e {
+            crate::session::PreflightRefusal::Open(crate::session::SessionError::Sim(e)) => input(e),
+            e => ScriptError::Failed(format!("{}: {e}", sc.path.display())),
+        },
+    )?;
+    let preflight = cleared.preflight.map(|p| (p, cleared.overridden));
+    let motor = cleared.opened;
+    let mode = match backend {
+        MotorBackend::Can => Mode::Paced,
+        MotorBackend::Virtual if profile.virtual_.realtime => Mode::Paced,
+        _ => sc.mode.unwrap_or(Mode::Fast),
+    };
+    Ok(Prepared { profile, controller, switches, motor, preflight, mode })
 }
 
 /// Run `sc` to the end and check it.
@@ -145,7 +171,15 @@ pub fn run_scenario(sc: &Scenario, opts: &ScriptOptions) -> Result<ScriptOutcome
     let rx = builder.recorder(1 << 16);
     let meta = RecordingMeta::new(&p.profile, &sc.controller)
         .with("scenario", format!("{} ({})", sc.name, sc.path.display()))
-        .with("mode", if p.mode == Mode::Fast { "fast" } else { "paced" });
+        .with("mode", if p.mode == Mode::Fast { "fast" } else { "paced" })
+        .with("backend", p.motor.backend.as_str());
+    let meta = match &p.preflight {
+        Some((pf, overridden)) => meta.with(
+            "preflight",
+            serde_json::json!({"checks": pf.checks, "pass": pf.pass, "overridden": overridden}).to_string(),
+        ),
+        None => meta,
+    };
     let mut rec = Recorder::open(&opts.recorder, &meta).map_err(|e| ScriptError::Failed(e.to_string()))?;
     let mut tracker = Tracker::new(&sc.asserts);
     let mut steps = Steps::new(sc.steps.clone(), p.switches);
@@ -156,6 +190,7 @@ pub fn run_scenario(sc: &Scenario, opts: &ScriptOptions) -> Result<ScriptOutcome
         .map_err(|e| ScriptError::Failed(e.to_string()))?;
     supervise(&handle, &rx, credits.as_ref(), opts, &mut rec, &mut tracker, &mut steps);
     let report = handle.join().map_err(|e| ScriptError::Failed(e.to_string()))?;
+    let emulator = p.motor.emulator.and_then(crate::session::emulator_end);
     if !steps.is_done() {
         steps.abort("the session ended before this step (max_duration_s or a panic)");
     }
@@ -166,6 +201,27 @@ pub fn run_scenario(sc: &Scenario, opts: &ScriptOptions) -> Result<ScriptOutcome
         report.motor_disabled,
         format!("final session state {}", report.state.as_str()),
     ));
+    if let Some((pf, overridden)) = &p.preflight {
+        let detail = match (pf.pass, overridden) {
+            (true, _) => format!("{} checks pass", pf.checks.len()),
+            (false, true) => format!("OVERRIDDEN: {}", pf.failures().join("; ")),
+            (false, false) => pf.failures().join("; "),
+        };
+        checks.insert(0, Check::new("pre-flight", pf.pass || *overridden, detail));
+    }
+    if let Some(e) = emulator {
+        checks.push(Check::new(
+            "emulator left disabled",
+            !e.motor_mode && e.command_zero,
+            format!(
+                "motor mode {}, stored command {}, {} frames, peak |τ| {:.3} N·m",
+                if e.motor_mode { "ON" } else { "off" },
+                if e.command_zero { "zero" } else { "NON-ZERO" },
+                e.frames,
+                e.peak_abs_torque_nm
+            ),
+        ));
+    }
     let recording = rec.finish(Some(&report));
     for e in &recording.errors {
         checks.push(Check::new("recording", false, e.clone()));
@@ -178,6 +234,7 @@ pub fn run_scenario(sc: &Scenario, opts: &ScriptOptions) -> Result<ScriptOutcome
         recording,
         wall_s: started.elapsed().as_secs_f64(),
         profile: (p.profile.name.clone(), p.profile.hash()),
+        preflight: p.preflight,
     })
 }
 

@@ -1,28 +1,35 @@
 //! The one rule for driving real hardware: on a profile whose `motor.backend` is `"can"`, a
 //! command drives the motor only with `--hardware` (and the front end asks for a confirmation
 //! on a terminal); without it the command refuses, naming the flag and the dry-run
-//! alternative. The simulated backend needs no flag, and `--hardware` on it is an error.
+//! alternative. The simulated and the virtual backend need no flag, and `--hardware` on them
+//! is an error; `--sim` runs any profile on the simulated motor.
 
 use crate::config::{MotorBackend, Profile};
 
-/// Whether to drive the profile's real motor, given the `--hardware` and `--sim` flags.
-pub fn drives_hardware(profile: &Profile, hardware: bool, sim: bool) -> Result<bool, String> {
+/// The backend a command drives, given the `--hardware` and `--sim` flags.
+pub fn choose_backend(profile: &Profile, hardware: bool, sim: bool) -> Result<MotorBackend, String> {
     match (profile.motor.backend, hardware, sim) {
-        (MotorBackend::Can, true, true) => Err("--hardware and --sim exclude each other".into()),
-        (MotorBackend::Can, true, false) => Ok(true),
-        (MotorBackend::Can, false, true) => Ok(false),
+        (_, true, true) => Err("--hardware and --sim exclude each other".into()),
+        (MotorBackend::Can, true, false) => Ok(MotorBackend::Can),
+        (_, false, true) => Ok(MotorBackend::Sim),
         (MotorBackend::Can, false, false) => Err(format!(
             "profile '{}' drives the real motor ('motor.backend' = \"can\", {} on {}): add --hardware to drive \
              it, or --sim for a dry run on the simulated motor",
             profile.name, profile.motor.model, profile.motor.interface
         )),
-        (MotorBackend::Sim, true, _) => Err(format!(
-            "--hardware needs a profile with 'motor.backend' = \"can\"; '{}' has \"sim\" (accepted: a can profile, \
+        (b, true, false) => Err(format!(
+            "--hardware needs a profile with 'motor.backend' = \"can\"; '{}' has \"{}\" (accepted: a can profile, \
              or no --hardware)",
-            profile.name
+            profile.name,
+            b.as_str()
         )),
-        (MotorBackend::Sim, false, _) => Ok(false),
+        (b, false, false) => Ok(b),
     }
+}
+
+/// Whether the chosen backend is the real motor.
+pub fn drives_hardware(profile: &Profile, hardware: bool, sim: bool) -> Result<bool, String> {
+    choose_backend(profile, hardware, sim).map(|b| b == MotorBackend::Can)
 }
 
 #[cfg(test)]
@@ -33,11 +40,15 @@ mod tests {
     fn a_can_profile_needs_the_flag_and_a_sim_profile_refuses_it() {
         let can = Profile::builtin_sim(&["motor.backend=can".parse().unwrap()]).unwrap();
         let sim = Profile::builtin_sim(&[]).unwrap();
-        assert!(drives_hardware(&can, false, false).unwrap_err().contains("add --hardware"));
-        assert_eq!(drives_hardware(&can, true, false), Ok(true));
-        assert_eq!(drives_hardware(&can, false, true), Ok(false));
-        assert!(drives_hardware(&can, true, true).is_err());
-        assert_eq!(drives_hardware(&sim, false, false), Ok(false));
-        assert!(drives_hardware(&sim, true, false).unwrap_err().contains("needs a profile"));
+        let virt = Profile::builtin_sim(&["motor.backend=virtual".parse().unwrap()]).unwrap();
+        assert!(choose_backend(&can, false, false).unwrap_err().contains("add --hardware"));
+        assert_eq!(choose_backend(&can, true, false), Ok(MotorBackend::Can));
+        assert_eq!(choose_backend(&can, false, true), Ok(MotorBackend::Sim));
+        assert!(choose_backend(&can, true, true).is_err());
+        assert_eq!(choose_backend(&sim, false, false), Ok(MotorBackend::Sim));
+        assert!(choose_backend(&sim, true, false).unwrap_err().contains("needs a profile"));
+        assert_eq!(choose_backend(&virt, false, false), Ok(MotorBackend::Virtual));
+        assert_eq!(choose_backend(&virt, false, true), Ok(MotorBackend::Sim));
+        assert!(choose_backend(&virt, true, false).unwrap_err().contains("has \"virtual\""));
     }
 }

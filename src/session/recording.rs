@@ -34,9 +34,22 @@ pub fn start_recording(
 /// The metadata every recording carries: the profile (and its hash), the controller, the
 /// backend and the command line.
 pub fn session_meta(profile: &Profile, controller: &str, backend: &str) -> RecordingMeta {
-    RecordingMeta::new(profile, controller)
+    let meta = RecordingMeta::new(profile, controller)
         .with("backend", backend)
-        .with("command", std::env::args().collect::<Vec<_>>().join(" "))
+        .with("command", std::env::args().collect::<Vec<_>>().join(" "));
+    match preset_text(controller) {
+        Some(text) => meta.with("preset", text),
+        None => meta,
+    }
+}
+
+/// The resolved text of a controller preset (bundled or on disk), for the record.
+pub fn preset_text(controller: &str) -> Option<String> {
+    if controller == "none" {
+        return None;
+    }
+    let path = crate::controllers::build::resolve_preset(controller, None).ok()?;
+    crate::bundle::read(&path).map(str::to_string).or_else(|| std::fs::read_to_string(&path).ok())
 }
 
 impl Recording {

@@ -44,6 +44,10 @@ pub struct Telemetry {
     pub round_trip_s: f64,
     /// The motor link's counters (all zero for the simulated motor).
     pub link: crate::actuator::LinkStats,
+    /// The motor's temperature, °C, where its reply carries it (8-byte replies).
+    pub temperature_c: Option<f64>,
+    /// The motor's error code, where its reply carries it (8-byte replies).
+    pub motor_error_code: Option<u8>,
 }
 
 /// Loop statistics: a snapshot published by the loop.

@@ -34,6 +34,7 @@ pub fn help(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         (&*k(Binding::KickPlus), format!("/ {}: kick the simulated pendulum ±", k(Binding::KickMinus))),
         (&*k(Binding::Plan), format!("plan a swing-up with '{}' in the background (offered as plan:…)", s.planner)),
         (&*k(Binding::Quit), "stop, disarm and quit".into()),
+        (&*k(Binding::Preflight), "show / hide the pre-flight checks (can, virtual)".into()),
         (&*k(Binding::Help), "show / hide this help".into()),
     ];
     let lines: Vec<Line> = rows
@@ -43,6 +44,48 @@ pub fn help(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     let r = centered(area, 72, lines.len() as u16 + 2);
     f.render_widget(Clear, r);
     f.render_widget(Paragraph::new(lines).block(Block::bordered().title(Span::styled(" Keys ", t.title()))), r);
+}
+
+/// The pre-flight checks: one line per check, failures first in the alarm colour.
+pub fn preflight(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
+    let Some(p) = &s.preflight else { return };
+    let w = p.checks.iter().map(|c| c.1.chars().count()).max().unwrap_or(0);
+    let mut lines: Vec<Line> = p
+        .checks
+        .iter()
+        .map(|(pass, name, value, bound)| {
+            let verdict = if *pass { Span::styled("PASS ", t.ok()) } else { Span::styled("FAIL ", t.alarm()) };
+            Line::from(vec![
+                verdict,
+                Span::styled(format!("{name:<w$}  "), t.title()),
+                Span::raw(format!("{value}  [{bound}]")),
+            ])
+        })
+        .collect();
+    lines.push(Line::from(""));
+    lines.push(Line::from(Span::styled(
+        match (p.pass, p.overridden) {
+            (true, _) => "all checks pass: arming allowed".to_string(),
+            (false, true) => "checks FAILED, overridden by --override-preflight (recorded): arming allowed".to_string(),
+            (false, false) => "checks FAILED: arming refused (fix, or restart with --override-preflight)".to_string(),
+        },
+        if p.pass { t.ok() } else { t.alarm() },
+    )));
+    lines.push(Line::from(Span::styled(
+        format!("any key closes this; {} shows it again; Space/Esc: E-STOP", s.keys.key(Binding::Preflight)),
+        t.title(),
+    )));
+    let w_box = area.width.saturating_sub(4).max(40);
+    let inner = usize::from(w_box.saturating_sub(2)).max(1);
+    let rows: usize = lines.iter().map(|l| l.width().div_ceil(inner).max(1)).sum();
+    let r = centered(area, w_box, rows as u16 + 2);
+    f.render_widget(Clear, r);
+    f.render_widget(
+        Paragraph::new(lines)
+            .wrap(Wrap { trim: false })
+            .block(Block::bordered().title(Span::styled(" Pre-flight ", t.title()))),
+        r,
+    );
 }
 
 /// A y/n confirmation.

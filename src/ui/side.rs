@@ -42,6 +42,7 @@ fn profile(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     let mode = match s.mode {
         Mode::Sim => "SIM".to_string(),
         Mode::Hardware => format!("HW {}", p.interface),
+        Mode::Virtual => "VIRTUAL CAN".to_string(),
     };
     let mut lines = vec![
         Line::from(vec![Span::styled(format!("{mode} "), t.title()), Span::raw(p.name.clone())]),

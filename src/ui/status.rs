@@ -37,6 +37,7 @@ pub fn render(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         sep(),
         Span::raw(format!(" rt {:.0}µs miss {} ", x.round_trip_s * 1e6, x.missed_replies)),
         Span::raw(link_text(&x.link)),
+        Span::raw(motor_text(x.temperature_c, x.motor_error_code)),
         sep(),
         Span::raw(format!(" {rec} ")),
         sep(),
@@ -65,6 +66,20 @@ pub fn hints(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     f.render_widget(Paragraph::new(line), area);
 }
 
+/// The motor's own temperature and error code, where its replies carry them.
+fn motor_text(temperature_c: Option<f64>, error_code: Option<u8>) -> String {
+    let mut s = String::new();
+    if let Some(t) = temperature_c {
+        s += &format!("{t:.0}°C ");
+    }
+    match error_code {
+        Some(0) => s += "err 0 ",
+        Some(e) => s += &format!("ERR {e} "),
+        None => {}
+    }
+    s
+}
+
 /// The link's missed, late and bad replies over the session, on a motor with a bus only.
 fn link_text(l: &crate::actuator::LinkStats) -> String {
     if l.exchanges == 0 {
@@ -83,5 +98,7 @@ mod link_tests {
         assert_eq!(link_text(&LinkStats::default()), "");
         let l = LinkStats { exchanges: 1000, missed: 3, stale: 1, wrong_id: 2, malformed: 1 };
         assert_eq!(link_text(&l), "link 3/1000 late 1 bad 3 ");
+        assert_eq!(super::motor_text(None, None), "", "6-byte replies carry neither");
+        assert_eq!(super::motor_text(Some(41.6), Some(2)), "42°C ERR 2 ");
     }
 }

@@ -78,6 +78,36 @@ screens! {
         s
     };
     help => { let mut s = app(Mode::Sim); s.help = true; s };
+    preflight_failed => { let mut s = app(Mode::Virtual); s.preflight = Some(failed_preflight()); s.show_preflight = true; s };
+}
+
+fn failed_preflight() -> crate::app::PreflightView {
+    let row =
+        |pass, name: &str, value: &str, bound: &str| (pass, name.to_string(), value.to_string(), bound.to_string());
+    crate::app::PreflightView {
+        checks: vec![
+            row(true, "interface", "the in-process virtual bus", "—"),
+            row(true, "motor answers", "id 1 replied in 0.10 ms", "a reply with the profile's id"),
+            row(false, "at rest near zero", "θ +1.0000 rad, θ̇ +0.0000 rad/s", "|θ| ≤ 0.1 rad, |θ̇| < 0.05 rad/s"),
+        ],
+        pass: false,
+        overridden: false,
+    }
+}
+
+#[test]
+fn a_failed_preflight_refuses_the_arm_key_until_overridden() {
+    use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+    let key = |c| AppEvent::Key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
+    let mut s = app(Mode::Virtual);
+    s.preflight = Some(failed_preflight());
+    s.show_preflight = true;
+    assert!(update(&mut s, key('x')).is_empty() && !s.show_preflight, "any key closes the pre-flight screen");
+    assert!(update(&mut s, key('a')).is_empty(), "arm refused");
+    assert!(s.show_preflight && s.log.back().is_some_and(|l| l.contains("arm refused")), "{:?}", s.log.back());
+    s.show_preflight = false;
+    s.preflight.as_mut().unwrap().overridden = true;
+    assert_eq!(update(&mut s, key('a')), vec![crate::app::Action::Arm], "overridden: the virtual motor arms");
 }
 
 #[test]

@@ -54,6 +54,11 @@ impl Theme {
         self.fg(Color::Green)
     }
 
+    /// A passed check.
+    pub fn ok(&self) -> Style {
+        self.fg(Color::Green).add_modifier(Modifier::BOLD)
+    }
+
     /// The alarm banner.
     pub fn alarm(&self) -> Style {
         let s = Style::new().add_modifier(Modifier::BOLD | Modifier::REVERSED);

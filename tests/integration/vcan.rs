@@ -208,7 +208,8 @@ fn inside_vm_sigkill_leaves_the_last_command_unless_the_firmware_times_out() {
     let held = |watchdog_ms: &str| {
         let vm = virtual_motor(&["--watchdog-ms", watchdog_ms, "--set", "sim.theta0_rad=1.0"]);
         let mut child = Command::new(bin())
-            .args(["run", "--controller", "gravity-compensation", "--duration", "30"])
+            // held at 1 rad, off the zero: the pre-flight fails and is overridden (recorded)
+            .args(["run", "--controller", "gravity-compensation", "--duration", "30", "--override-preflight"])
             .args(CAN_PROFILE)
             .stdout(Stdio::null())
             .stderr(Stdio::null())
