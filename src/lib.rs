@@ -6,11 +6,11 @@
 //!
 //! | layer | modules |
 //! |---|---|
-//! | leaves | [`bundle`] (the files the binary carries), [`plant`] (model, integrators), [`traj`] (trajectory files), [`actuator`] (the motor contract, motor variants, the clamp and the torque bound), [`telemetry`] (what the loop publishes), [`config`] (the configuration toolkit and the profile) |
+//! | leaves | [`bundle`] (the files the binary carries), [`rng`] (numpy's legacy random streams), [`plant`] (model, integrators), [`traj`] (trajectory files), [`actuator`] (the motor contract, motor variants, the clamp and the torque bound), [`telemetry`] (what the loop publishes), [`config`] (the configuration toolkit and the profile) |
 //! | core | [`planners`], [`controllers`] (with their presets), [`sim`] (the offline simulator) |
 //! | I/O | [`hardware`] (codec, transports, driver, firmware law, emulator, simulated motor), [`record`] (Rerun and CSV sinks, replay) |
 //! | runtime | [`runtime`] (the control thread, clocks, state machine, safety, e-stop) |
-//! | session | [`session`] (opening the profile's motor for a session) |
+//! | session | [`session`] (choosing and opening the profile's motor, bring-up and pre-flight, recording, planning within limits) |
 //! | top | [`script`], [`analysis`], [`app`], [`ui`], [`cli`] |
 
 pub mod actuator;
@@ -24,6 +24,7 @@ pub mod hardware;
 pub mod planners;
 pub mod plant;
 pub mod record;
+pub mod rng;
 pub mod runtime;
 pub mod script;
 pub mod session;

@@ -29,11 +29,11 @@ use super::criteria::{
     EpisodeSpec, Pushes, RegularOutcome, RunOutcome, RunSetup, controller_frequency_hz, episode, modified_plant,
     regular_execution,
 };
-use super::mt19937::Mt19937;
 use super::npmath::mean;
 use super::progress::Progress;
 use crate::controllers::Controller;
 use crate::plant::{ReferencePlant, State};
+use crate::rng::Mt19937;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::sync::Mutex;

@@ -2,7 +2,7 @@
 //!
 //! * [`criteria`] — one run of each benchmark check, the goal test, touch vs stay.
 //! * [`benchmark`] — the eight criteria over many seeded runs, in parallel.
-//! * [`mt19937`], [`npmath`] — numpy's legacy RNG and reductions, for reproducible draws and means.
+//! * [`npmath`] — numpy's reductions, for reproducible means (its RNG is `crate::rng`).
 //! * [`leaderboard`] — the reference's simulation and robustness leaderboards.
 //! * [`plot`] — PNG plots of runs, policies and benchmark results.
 //! * [`report`] — benchmark files (TOML, JSON; the reference's YAML for reading).
@@ -11,7 +11,6 @@
 pub mod benchmark;
 pub mod criteria;
 pub mod leaderboard;
-pub mod mt19937;
 pub mod npmath;
 pub mod plot;
 pub mod progress;

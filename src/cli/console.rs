@@ -146,7 +146,10 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
             .collect();
         meta = meta.with(
             "preflight",
-            serde_json::json!({"checks": checks, "pass": p.pass, "overridden": p.overridden}).to_string(),
+            serde_json::to_string_pretty(
+                &serde_json::json!({"checks": checks, "pass": p.pass, "overridden": p.overridden}),
+            )
+            .unwrap_or_default(),
         );
     }
     let recorder = crate::session::start_recording(&mut builder, &rec.sinks(None), &meta, 8192, None, &latch)

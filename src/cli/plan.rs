@@ -58,7 +58,7 @@ pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {
     let quiet = a.quiet;
     let mut progress = |r: &IterRecord| {
         if !quiet {
-            eprintln!(
+            errln!(
                 "{} {:>4}: cost {:.6e}  reduction {:+.3e}  step {:.4}  regu {:.3e}  infeasibility {:.2e}",
                 preset.kind.as_str(),
                 r.iteration,
@@ -87,7 +87,7 @@ pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {
     }
     write_atomic_with(&out, |tmp| write_csv(tmp, &plan.trajectory))?;
     let (th, om) = plan.trajectory.final_state();
-    println!(
+    let line = format!(
         "{}: {} iterations in {:.4} s, cost {:.6}, final θ = {th:.6} rad, θ̇ = {om:.6} rad/s, max |τ| = {:.4} N·m → {}",
         preset.name,
         plan.iterations,
@@ -96,6 +96,12 @@ pub fn run(a: &PlanArgs) -> Result<ExitCode, CliError> {
         limits.max_abs_torque_nm,
         out.display()
     );
+    // `--json -` owns stdout: the line goes to stderr then
+    if a.json.as_deref().is_some_and(super::common::is_stdout) {
+        errln!("{line}");
+    } else {
+        outln!("{line}");
+    }
     Ok(ExitCode::SUCCESS)
 }
 

@@ -78,38 +78,43 @@ pub fn parse_tolerance(s: &str) -> Result<f64, String> {
 }
 
 fn print_summary(s: &ReplaySummary) {
-    println!("{}: {} samples over {:.3} s ({:.1} Hz)", s.file, s.samples, s.duration_s, s.rate_hz);
-    print!("  max |τ| measured {:.4} N·m", s.max_abs_torque_nm);
+    outln!("{}: {} samples over {:.3} s ({:.1} Hz)", s.file, s.samples, s.duration_s, s.rate_hz);
+    out!("  max |τ| measured {:.4} N·m", s.max_abs_torque_nm);
     match s.max_abs_des_torque_nm {
-        Some(d) => println!(", commanded {d:.4} N·m"),
-        None => println!(),
+        Some(d) => outln!(", commanded {d:.4} N·m"),
+        None => outln!(),
     }
     match s.swing_up_time_s {
-        Some(t) => println!("  swing-up (|θ − π| ≤ 0.1 rad, |θ̇| ≤ 1 rad/s) at t = {t:.3} s"),
-        None => println!("  never upright (|θ − π| ≤ 0.1 rad, |θ̇| ≤ 1 rad/s)"),
+        Some(t) => outln!("  swing-up (|θ − π| ≤ 0.1 rad, |θ̇| ≤ 1 rad/s) at t = {t:.3} s"),
+        None => outln!("  never upright (|θ − π| ≤ 0.1 rad, |θ̇| ≤ 1 rad/s)"),
     }
-    println!("  final θ = {:.6} rad, θ̇ = {:.6} rad/s", s.final_state[0], s.final_state[1]);
+    outln!("  final θ = {:.6} rad, θ̇ = {:.6} rad/s", s.final_state[0], s.final_state[1]);
     let list = |v: &[(f64, String)]| v.iter().map(|(t, x)| format!("{x}@{t:.3}s")).collect::<Vec<_>>().join(", ");
     if !s.state_changes.is_empty() {
-        println!("  states: {}", list(&s.state_changes));
+        outln!("  states: {}", list(&s.state_changes));
     }
     if !s.controllers.is_empty() {
-        println!("  controllers: {}", list(&s.controllers));
+        outln!("  controllers: {}", list(&s.controllers));
     }
     if !s.trips.is_empty() {
-        println!("  trips: {}", list(&s.trips));
+        outln!("  trips: {}", list(&s.trips));
     }
     if s.partial_lines > 0 {
-        println!("  (skipped a partial last line: the writer was killed)");
+        outln!("  (skipped a partial last line: the writer was killed)");
     }
 }
 
 fn print_diff(name: &str, d: &ReplayDiff) {
-    println!(
+    outln!(
         "replayed '{name}' on {} rows against the recorded {}: max |Δτ| {:.3e} N·m, mean {:.3e} N·m, {} rows beyond {:.1e} N·m",
-        d.rows, d.against, d.max_abs_diff_nm, d.mean_abs_diff_nm, d.rows_beyond, d.tolerance_nm
+        d.rows,
+        d.against,
+        d.max_abs_diff_nm,
+        d.mean_abs_diff_nm,
+        d.rows_beyond,
+        d.tolerance_nm
     );
     if let Some((line, t, rec, rep)) = d.first_beyond {
-        println!("  first difference: line {line}, t = {t:.6} s: recorded {rec:.6} N·m, replayed {rep:.6} N·m");
+        outln!("  first difference: line {line}, t = {t:.6} s: recorded {rec:.6} N·m, replayed {rep:.6} N·m");
     }
 }

@@ -130,7 +130,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     }
     let mut meta = session::session_meta(&profile, &a.controller, backend.as_str());
     if !preflight.is_null() {
-        meta = meta.with("preflight", preflight.to_string());
+        meta = meta.with("preflight", serde_json::to_string_pretty(&preflight).unwrap_or_default());
     }
     let latch = EStopLatch::new();
     let recording =

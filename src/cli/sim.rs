@@ -87,7 +87,7 @@ pub fn run(a: &SimArgs) -> Result<ExitCode, CliError> {
     if let Some(path) = &a.json {
         write_json_atomic(path, &summary)?;
     }
-    println!(
+    outln!(
         "{} steps of {} s with '{}' on profile '{}': final θ = {:.6} rad, θ̇ = {:.6} rad/s, max |τ| = {:.4} N·m",
         result.len(),
         spec.dt_s,

@@ -17,7 +17,7 @@ use super::traits::{ControlError, Controller, Measurement, Output, check_measure
 use crate::actuator::TorqueLimit;
 use crate::planners::PlanError;
 use crate::planners::cost::{CostWeights, Formulation, RefPendulum2, RefPendulum3};
-use crate::planners::ilqr::{Derivatives, Ilqr, IlqrSettings};
+use crate::planners::ilqr::{Derivatives, Ilqr, IlqrSettings, ValueUpdate};
 use crate::plant::{PendulumParams, Scheme, State};
 use std::f64::consts::TAU;
 
@@ -46,6 +46,8 @@ pub struct IlqrMpcSettings {
     pub line_search: bool,
     /// Stage-derivative scaling.
     pub derivatives: Derivatives,
+    /// The value-function update.
+    pub value_update: ValueUpdate,
 }
 
 impl IlqrMpcSettings {
@@ -58,6 +60,7 @@ impl IlqrMpcSettings {
             regu_init: self.regu_init,
             line_search: self.line_search,
             derivatives: self.derivatives,
+            value_update: self.value_update,
             n_x: self.n_x,
             scheme: self.scheme,
             weights: self.weights,
@@ -79,6 +82,7 @@ impl IlqrMpcSettings {
             weights: CostWeights { s_cu: 30.0, s_cp: 10.0, s_cv: 1.0, s_cen: 1.0, f_cp: 10.0, f_cv: 1.0, f_cen: 80.0 },
             line_search: false,
             derivatives: Derivatives::Reference,
+            value_update: ValueUpdate::Exact,
         }
     }
 }
@@ -109,6 +113,9 @@ impl IlqrMpc {
             line_search: s.line_search,
             derivatives: s.derivatives,
             init_torque_nm: 1e-4,
+            value_update: s.value_update,
+            bounded: true,
+            init_seed: None,
         };
         let solver = match s.n_x {
             2 => Solver::Two(Box::new(Ilqr::new(

@@ -22,6 +22,7 @@ pub struct RawMpc {
     integrator: Option<Field<String>>,
     line_search: Option<Field<bool>>,
     derivatives: Option<Field<String>>,
+    value_update: Option<Field<String>>,
     s_cu: Option<Field<f64>>,
     s_cp: Option<Field<f64>>,
     s_cv: Option<Field<f64>>,
@@ -54,6 +55,7 @@ pub fn mpc_settings(loc: &dyn Locator, raw: &RawMpc) -> Result<IlqrMpcSettings, 
         scheme: v.scheme,
         line_search: v.line_search,
         derivatives: v.derivatives,
+        value_update: v.value_update,
         weights: v.weights,
     })
 }

@@ -12,7 +12,8 @@
 //!   again (kp 0, kd 0, τ 0) whose reply seeds the multi-turn tracker. Enabling does **not**
 //!   re-zero the encoder (the reference drivers do); zeroing is [`CanMotor::set_zero`].
 //! * disable: zero command, then `FF…FD` — never exit with a non-zero stored command.
-//!   Idempotent; both frames are sent even if the first gets no reply.
+//!   Idempotent; both frames are sent even if the first gets no reply; like enable, each
+//!   waits at least 250 ms for its reply.
 //! * zero: `FF…FE` with a 2 s reply timeout, then verify |p| < 0.5° (up to 3 attempts).
 
 use super::multiturn::MultiTurn;
@@ -172,9 +173,12 @@ impl<T: CanTransport> Motor for CanMotor<T> {
     }
 
     fn disable(&mut self) -> Result<(), HwError> {
+        // Like enable, the sequence waits for its replies longer than a tick (the motor has
+        // just been sent zero torque; what matters now is that the exit is confirmed).
         self.enabled = false;
-        let zero = self.transact(&ZERO_COMMAND, self.reply_timeout);
-        let exit = self.transact(&EXIT_MOTOR_MODE, self.reply_timeout);
+        let t = self.reply_timeout.max(ENABLE_REPLY_TIMEOUT);
+        let zero = self.transact(&ZERO_COMMAND, t);
+        let exit = self.transact(&EXIT_MOTOR_MODE, t);
         zero.and(exit).map(|_| ())
     }
 }

@@ -7,20 +7,29 @@
 //! backward: V = l_f;  for n = N−2 … 0:
 //!     Q_x = s·l_x + AᵀV_x,  Q_u = s·l_u + BᵀV_x,  Q_xx = s·l_xx + AᵀV_xxA,  Q_ux = BᵀV_xxA,  Q_uu = s·l_uu + BᵀV_xxB
 //!     k = clamp(−Q_u/(Q_uu + μ), −τmax − u_n, τmax − u_n);  K = −Q_ux/(Q_uu + μ), or 0 when k is clamped
-//!     V_x = Q_x + KQ_uu k + KQ_u + Q_uxᵀk,   V_xx = Q_xx + KQ_uuKᵀ + KQ_ux + Q_uxᵀKᵀ
+//!     exact (default):  V_x = Q_x + KQ_uu k + KQ_u + Q_uxᵀk,   V_xx = Q_xx + KQ_uuKᵀ + KQ_ux + Q_uxᵀKᵀ
+//!     sympy:            V_x = Q_x − KQ_uu k,                  V_xx = Q_xx − KQ_uuKᵀ
+//!     drake:            V_x = Q_x + KQ_u + ½(Q_uxᵀk + KQ_uu k), V_xx as exact
 //!     expected reduction += −Q_u k − ½ k Q_uu k
 //! forward (step α):  û_n = clamp(u_n + α·k_n + K_n·(x̂_n − x_n), ±τmax),  x̂_{n+1} = f(x̂_n, û_n)
 //! accept if J(x̂, û) < J: μ ← 0.7·μ, else μ ← 2·μ;  μ ∈ [0.01, 10⁴];  stop when expected reduction ≤ break
 //! ```
-//! Differences from the reference, all deliberate: (1) a backtracking line search
+//! Q_uu in the value updates and the expected reduction is the unregularised one, as in the
+//! reference. The two reference solvers differ only in the value update
+//! (`ilqr_sympy.py: V_terms` and `ilqr.py: _V_terms`); both equal the exact one only at μ = 0.
+//!
+//! Differences from the reference by default, each a setting: (1) a backtracking line search
 //! α ∈ {1, ½, …, 2⁻⁹} (`line_search`, default on; off = the reference's full steps); (2) the
 //! torque bound is a box on k (above) and a clamp in the forward pass, so every iterate is a
-//! feasible rollout within ±τmax (the reference has no limits); (3) the value update is the
-//! exact one for any (k, K) (Tassa et al.) rather than either of the reference's two variants;
-//! (4) `s` scales the stage derivatives: `s = 1/N` (`derivatives = "consistent"`, default)
-//! makes the backward pass model the cost J actually evaluated, `s = 1` (`"reference"`) is the
-//! reference's mismatch; (5) the initial controls are a constant `init_torque_nm` instead of
-//! `randn·1e-4`.
+//! feasible rollout within ±τmax (`bounded`; the reference has no limits); (3) the value
+//! update is the exact one for any (k, K) (Tassa et al.; `value_update = "sympy"` or
+//! `"drake"` for the reference's); (4) `s` scales the stage derivatives: `s = 1/N`
+//! (`derivatives = "consistent"`, default) makes the backward pass model the cost J actually
+//! evaluated, `s = 1` (`"reference"`) is the reference's mismatch; (5) the initial controls
+//! are a constant `init_torque_nm` (`init_seed = S`: the reference's
+//! `np.random.seed(S); randn(N−1)·1e-4`, bit for bit, `crate::rng`). A planner preset with
+//! `derivatives = "reference"` takes the reference's sympy solver for every one of these
+//! (full steps excepted: `line_search` stays its own key).
 
 use super::boxqp::solve_box_qp;
 use super::cost::{CostWeights, Formulation, RefPendulum2, RefPendulum3};
@@ -46,6 +55,29 @@ pub enum Derivatives {
     Reference,
 }
 
+/// The value-function update of the backward pass.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ValueUpdate {
+    /// The exact update for the gains used (Tassa et al. 2012).
+    #[default]
+    Exact,
+    /// The reference's sympy solver (`ilqr_sympy.py`).
+    Sympy,
+    /// The reference's drake solver (`ilqr.py`).
+    Drake,
+}
+
+impl ValueUpdate {
+    /// The preset spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ValueUpdate::Exact => "exact",
+            ValueUpdate::Sympy => "sympy",
+            ValueUpdate::Drake => "drake",
+        }
+    }
+}
+
 /// iLQR settings (preset keys in `docs/planners.md`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IlqrSettings {
@@ -63,6 +95,13 @@ pub struct IlqrSettings {
     pub derivatives: Derivatives,
     /// Initial constant control, N·m.
     pub init_torque_nm: f64,
+    /// The value-function update.
+    pub value_update: ValueUpdate,
+    /// Bound the controls by the torque limit (off: unbounded, as the reference).
+    pub bounded: bool,
+    /// `Some(S)`: the initial controls are numpy's `seed(S); randn(N−1)·1e-4` instead of
+    /// the constant.
+    pub init_seed: Option<u32>,
 }
 
 impl Default for IlqrSettings {
@@ -75,6 +114,9 @@ impl Default for IlqrSettings {
             line_search: true,
             derivatives: Derivatives::Consistent,
             init_torque_nm: 1e-4,
+            value_update: ValueUpdate::Exact,
+            bounded: true,
+            init_seed: None,
         }
     }
 }
@@ -125,7 +167,13 @@ impl<const NX: usize, F: Formulation<NX>> Ilqr<NX, F> {
             limit,
             x0,
             xs: vec![x0; n],
-            us: vec![settings.init_torque_nm; n - 1],
+            us: match settings.init_seed {
+                None => vec![settings.init_torque_nm; n - 1],
+                Some(seed) => {
+                    let mut rng = crate::rng::Mt19937::new(seed);
+                    (0..n - 1).map(|_| limit.clamp(rng.randn() * 0.0001)).collect()
+                }
+            },
             xs_new: vec![x0; n],
             us_new: vec![0.0; n - 1],
             ks: vec![0.0; n - 1],
@@ -225,9 +273,21 @@ impl<const NX: usize, F: Formulation<NX>> Ilqr<NX, F> {
             let sol = solve_box_qp(quu + self.regu, qu, -tl - u, tl - u)?;
             let k = sol.delta;
             let gain = if sol.clamped { SVector::zeros() } else { qux * (-1.0 / (quu + self.regu)) };
-            vx = qx + gain * (quu * k + qu) + qux * k;
-            vxx = qxx + gain * gain.transpose() * quu + gain * qux.transpose() + qux * gain.transpose();
-            vxx = (vxx + vxx.transpose()) * 0.5;
+            match self.settings.value_update {
+                ValueUpdate::Exact => {
+                    vx = qx + gain * (quu * k + qu) + qux * k;
+                    vxx = qxx + gain * gain.transpose() * quu + gain * qux.transpose() + qux * gain.transpose();
+                    vxx = (vxx + vxx.transpose()) * 0.5;
+                }
+                ValueUpdate::Sympy => {
+                    vx = qx - gain * (quu * k);
+                    vxx = qxx - gain * (gain.transpose() * quu);
+                }
+                ValueUpdate::Drake => {
+                    vx = qx + gain * qu + (qux * k + gain * (quu * k)) * 0.5;
+                    vxx = qxx + qux * gain.transpose() + gain * qux.transpose() + gain * (gain.transpose() * quu);
+                }
+            }
             self.ks[n] = k;
             self.gains[n] = gain;
             dg += qu * k;
@@ -344,7 +404,8 @@ impl IlqrPlanner {
         progress: &mut dyn FnMut(&IterRecord),
     ) -> Result<Plan, PlanError> {
         f.set_goal(&self.problem.goal);
-        let mut solver = Ilqr::new(f, self.settings, &self.problem.start, self.problem.torque_limit)?;
+        let limit = if self.settings.bounded { self.problem.torque_limit } else { TorqueLimit::NONE };
+        let mut solver = Ilqr::new(f, self.settings, &self.problem.start, limit)?;
         let (trace, converged, status) = solver.solve(progress)?;
         let trajectory = knots_to_trajectory(&solver.decoded_states(), solver.controls(), self.dt_s)?;
         Ok(Plan {

@@ -4,7 +4,7 @@
 //! the messages are the same. Keys: `docs/planners.md`.
 
 use super::cost::CostWeights;
-use super::ilqr::Derivatives;
+use super::ilqr::{Derivatives, ValueUpdate};
 use crate::config::ConfigError;
 use crate::config::check::Bound;
 use crate::config::check::{Locator, integer, invalid, number};
@@ -29,6 +29,8 @@ pub struct IlqrKeys<'a> {
     pub line_search: &'a Option<Field<bool>>,
     /// `derivatives`
     pub derivatives: &'a Option<Field<String>>,
+    /// `value_update`
+    pub value_update: &'a Option<Field<String>>,
     /// `n_x`
     pub n_x: &'a Option<Field<i64>>,
     /// `integrator`
@@ -52,6 +54,8 @@ pub struct IlqrValues {
     pub line_search: bool,
     /// Stage-derivative scaling.
     pub derivatives: Derivatives,
+    /// The value-function update.
+    pub value_update: ValueUpdate,
     /// 2 or 3 states.
     pub n_x: usize,
     /// Discretisation.
@@ -72,6 +76,7 @@ impl IlqrValues {
             regu_init: d.regu_init,
             line_search: d.line_search,
             derivatives: d.derivatives,
+            value_update: d.value_update,
             n_x: 2,
             scheme: Scheme::Rk4,
             weights: CostWeights { s_cu: 0.0, s_cp: 0.0, s_cv: 0.0, s_cen: 0.0, f_cp: 0.0, f_cv: 0.0, f_cen: 0.0 },
@@ -99,6 +104,18 @@ impl IlqrValues {
                 }
             },
         };
+        let value_update = match k.value_update {
+            None => self.value_update,
+            Some(f) => match f.get_ref().as_str() {
+                "exact" => ValueUpdate::Exact,
+                "sympy" => ValueUpdate::Sympy,
+                "drake" => ValueUpdate::Drake,
+                _ => {
+                    let why = "is not accepted (accepted: exact, sympy, drake)".to_string();
+                    return Err(invalid(loc, &name("value_update"), f, why));
+                }
+            },
+        };
         let scheme = match k.integrator {
             None => self.scheme,
             Some(f) => f.get_ref().parse().map_err(|e: String| invalid(loc, &name("integrator"), f, e))?,
@@ -113,6 +130,7 @@ impl IlqrValues {
             regu_init: real("regu_init", k.regu_init, self.regu_init, 0.01, 1e4)?,
             line_search: k.line_search.as_ref().map_or(self.line_search, |f| *f.get_ref()),
             derivatives,
+            value_update,
             n_x: int("n_x", k.n_x, self.n_x, 2, 3)?,
             scheme,
             weights: CostWeights {
@@ -138,6 +156,7 @@ macro_rules! ilqr_keys {
             regu_init: &$raw.regu_init,
             line_search: &$raw.line_search,
             derivatives: &$raw.derivatives,
+            value_update: &$raw.value_update,
             n_x: &$raw.n_x,
             integrator: &$raw.integrator,
             weights: [&$raw.s_cu, &$raw.s_cp, &$raw.s_cv, &$raw.s_cen, &$raw.f_cp, &$raw.f_cv, &$raw.f_cen],

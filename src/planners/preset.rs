@@ -7,7 +7,7 @@
 use super::cost::CostWeights;
 use super::dircol::{DircolPlanner, DircolSettings};
 use super::fddp::{FddpPlanner, FddpSettings};
-use super::ilqr::{IlqrPlanner, IlqrSettings};
+use super::ilqr::{Derivatives, IlqrPlanner, IlqrSettings, ValueUpdate};
 use super::ilqr_keys::{IlqrValues, WEIGHT_MAX};
 use super::{PlanProblem, Planner};
 use crate::actuator::TorqueLimit;
@@ -45,6 +45,7 @@ raw_plan!(
     kind: String, description: String, start: [f64; 2], goal: [f64; 2], torque_limit_nm: f64,
     n: i64, dt_s: f64, integrator: String, max_iter: i64,
     n_x: i64, break_cost_redu: f64, regu_init: f64, line_search: bool, derivatives: String, init_torque_nm: f64,
+    value_update: String, bounded: bool, init_seed: i64,
     s_cu: f64, s_cp: f64, s_cv: f64, s_cen: f64, f_cp: f64, f_cv: f64, f_cen: f64,
     min_dt_s: f64, max_dt_s: f64, control_cost: f64, pos_cost: f64, vel_cost: f64,
     pos_cost_final: f64, vel_cost_final: f64, tolerance: f64, output_dt_s: f64, warm_start: bool,
@@ -75,6 +76,9 @@ const ILQR_KEYS: &[&str] = &[
     "line_search",
     "derivatives",
     "init_torque_nm",
+    "value_update",
+    "bounded",
+    "init_seed",
     "s_cu",
     "s_cp",
     "s_cv",
@@ -304,6 +308,16 @@ fn ilqr_spec(loc: &Loc<'_>, raw: &RawPlan) -> Result<PlanSpec, ConfigError> {
         line_search: v.line_search,
         derivatives: v.derivatives,
         init_torque_nm: opt(loc, "init_torque_nm", &raw.init_torque_nm, d.init_torque_nm, -1e3, 1e3)?,
+        // `derivatives = "reference"` is the reference's sympy solver unless a key says otherwise
+        value_update: match (&raw.value_update, v.derivatives) {
+            (None, Derivatives::Reference) => ValueUpdate::Sympy,
+            _ => v.value_update,
+        },
+        bounded: raw.bounded.as_ref().map_or(v.derivatives != Derivatives::Reference, |f| *f.get_ref()),
+        init_seed: match &raw.init_seed {
+            Some(f) => Some(integer(loc, "init_seed", f, 0, i64::from(u32::MAX), "")? as u32),
+            None => (v.derivatives == Derivatives::Reference).then_some(0),
+        },
     };
     let dt_s = num(loc, "dt_s", required(loc, "dt_s", &raw.dt_s, "the step in s, e.g. 0.01")?, Bound::Open(0.0), 1.0)?;
     Ok(PlanSpec::Ilqr { n_x: v.n_x, scheme: v.scheme, dt_s, weights: v.weights, settings })

@@ -122,9 +122,17 @@ impl RrdSink {
             meta.profile_hash,
             meta.controller,
             meta.rate_hz,
-            meta.extra.iter().map(|(k, v)| format!("* {k}: {v}\n")).collect::<String>()
+            meta.extra
+                .iter()
+                .filter(|(_, v)| !v.contains('\n'))
+                .map(|(k, v)| format!("* {k}: {v}\n"))
+                .collect::<String>()
         );
         self.rec.log_static("meta/info", &TextDocument::from_markdown(info)).map_err(err)?;
+        // multi-line values (the preset's text, the pre-flight as JSON) get a document each
+        for (k, v) in meta.extra.iter().filter(|(_, v)| v.contains('\n')) {
+            self.rec.log_static(format!("meta/{k}"), &TextDocument::new(v.as_str())).map_err(err)?;
+        }
         let profile = format!(
             "profile `{}`, hash `{}`\n\n```json\n{}\n```\n",
             meta.profile_name, meta.profile_hash, meta.profile_json

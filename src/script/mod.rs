@@ -176,7 +176,10 @@ pub fn run_scenario(sc: &Scenario, opts: &ScriptOptions) -> Result<ScriptOutcome
     let meta = match &p.preflight {
         Some((pf, overridden)) => meta.with(
             "preflight",
-            serde_json::json!({"checks": pf.checks, "pass": pf.pass, "overridden": overridden}).to_string(),
+            serde_json::to_string_pretty(
+                &serde_json::json!({"checks": pf.checks, "pass": pf.pass, "overridden": overridden}),
+            )
+            .unwrap_or_default(),
         ),
         None => meta,
     };

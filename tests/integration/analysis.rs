@@ -3,12 +3,12 @@
 
 use pendulum::analysis::benchmark::ControllerFactory;
 use pendulum::analysis::criteria::{EpisodeSpec, RunSetup, episode, in_goal, regular_execution};
-use pendulum::analysis::mt19937::Mt19937;
 use pendulum::analysis::progress::Progress;
 use pendulum::analysis::{BenchConfig, BenchResult, run_benchmark};
 use pendulum::config::Profile;
 use pendulum::controllers::{Controller, ZeroTorque, build_controller};
 use pendulum::plant::{ReferencePlant, Scheme, State};
+use pendulum::rng::Mt19937;
 use std::f64::consts::PI;
 use std::process::{Command, Output};
 

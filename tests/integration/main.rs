@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used, missing_docs)]
 
 mod analysis;
+mod bringup;
 mod bundle;
 mod cli;
 mod closed_loop;

@@ -264,3 +264,47 @@ fn rerun_connect_streams_to_a_live_server_and_survives_a_dead_one() {
     let out = check_rrd(&python, &live, &["--csv", &p(&csv), "--exact"]);
     assert_eq!(out["rows"], 205, "{out}");
 }
+
+/// A virtual-backend session records its pre-flight, the preset's text and the software's
+/// version and commit as static documents of the `.rrd`.
+#[test]
+fn a_virtual_session_records_its_preflight_preset_and_software() {
+    let Some(py) = rerun_python("a_virtual_session_records_its_preflight_preset_and_software") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("v.rrd");
+    let o = pendulum(&[
+        "run",
+        "--fast",
+        "--controller",
+        "energy-shaping-lqr",
+        "--duration",
+        "1",
+        "--set",
+        "motor.backend=virtual",
+        "--record",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let commit = env!("CARGO_PKG_VERSION");
+    check_rrd(
+        &py,
+        &rrd,
+        &[
+            "--doc",
+            "meta/preflight",
+            "\"name\": \"motor answers\"",
+            "--doc",
+            "meta/preflight",
+            "\"overridden\": false",
+            "--doc",
+            "meta/preset",
+            "kind = \"energy_shaping_lqr\"",
+            "--doc",
+            "meta/info",
+            "* backend: virtual",
+            "--doc",
+            "meta/info",
+            &format!("software: pendulum {commit} ("),
+        ],
+    );
+}

@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
 """Read a pendulum .rrd back with the real Rerun SDK (rerun-sdk[datafusion]==0.36.3) and check it.
 
-Usage: check_rrd.py FILE.rrd [--csv FILE.csv] [--min-rows N] [--exact] [--hash HASH]
+Usage: check_rrd.py FILE.rrd [--csv FILE.csv] [--min-rows N] [--exact] [--hash HASH] [--doc ENTITY TEXT]...
 
 * opens the file with rerun.experimental.RrdReader(...).stream().collect() (works on files
   without a footer, i.e. after a crash) and reads the `tick` index as a DataFrame;
 * checks that every scalar series has the same rows (with --exact; otherwise each is a gap-free
   prefix: a killed file may end each entity at another batch), ticks strictly increase,
   session_time is tick x period, |torque| stays finite, and the static metadata names the profile hash;
+* with --doc ENTITY TEXT (repeatable): the static text document /ENTITY contains TEXT;
 * with --csv: the first min(rrd, csv) rows of theta/omega/torque equal the CSV's values
   (exactly: both carry the same f64), and with --exact the row counts are equal.
 Prints one JSON line with the counts; exit code 0 iff every check holds.
@@ -64,6 +65,7 @@ def main():
     ap.add_argument("--min-rows", type=int, default=1)
     ap.add_argument("--exact", action="store_true")
     ap.add_argument("--hash")
+    ap.add_argument("--doc", nargs=2, action="append", default=[], metavar=("ENTITY", "TEXT"))
     a = ap.parse_args()
 
     reader = RrdReader(a.rrd)
@@ -115,6 +117,14 @@ def main():
         fail(f"metadata incomplete: {info!r}")
     if a.hash and a.hash not in info:
         fail(f"profile hash {a.hash} not in /meta/info: {info!r}")
+
+    for entity, text in a.doc:
+        column = f"/{entity}:TextDocument:text"
+        if column not in static.columns:
+            fail(f"no static document /{entity}; documents: {[c for c in static.columns if 'TextDocument' in c]}")
+        doc = str(static[column].iloc[0][0])
+        if text not in doc:
+            fail(f"/{entity} does not contain {text!r}: {doc!r}")
 
     out = {"rows": n, "first_tick": int(ticks[0]) if n else None, "last_tick": int(ticks[-1]) if n else None}
     if a.csv:

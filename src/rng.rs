@@ -1,4 +1,6 @@
-//! numpy's legacy global RNG (`np.random.seed(s)`, `np.random.rand()`), bit for bit.
+//! numpy's legacy global RNG (`np.random.seed(s)`, `np.random.rand()`, `np.random.randn()`),
+//! bit for bit. Hand-written because the benchmark's draws and the iLQR's initial guess must
+//! equal the reference's exactly; no maintained crate reproduces numpy's legacy streams.
 //!
 //! The reference benchmarker draws every random number from numpy's legacy `RandomState`:
 //! a 32-bit Mersenne Twister (Matsumoto & Nishimura 1998) seeded with `init_genrand(s)` and
@@ -17,11 +19,12 @@ const MATRIX_A: u32 = 0x9908_b0df;
 const UPPER_MASK: u32 = 0x8000_0000;
 const LOWER_MASK: u32 = 0x7fff_ffff;
 
-/// The MT19937 generator with numpy's `random_sample` conversion.
+/// The MT19937 generator with numpy's `random_sample` and legacy `gauss` conversions.
 #[derive(Clone)]
 pub struct Mt19937 {
     state: Box<[u32; N]>,
     index: usize,
+    gauss: Option<f64>,
 }
 
 impl std::fmt::Debug for Mt19937 {
@@ -39,7 +42,7 @@ impl Mt19937 {
             let prev = state[i - 1];
             state[i] = 1_812_433_253u32.wrapping_mul(prev ^ (prev >> 30)).wrapping_add(i as u32);
         }
-        Self { state, index: N }
+        Self { state, index: N, gauss: None }
     }
 
     fn refill(&mut self) {
@@ -71,6 +74,30 @@ impl Mt19937 {
         let b = f64::from(self.next_u32() >> 6);
         (a * 67_108_864.0 + b) / 9_007_199_254_740_992.0
     }
+
+    /// A standard normal draw, exactly numpy's legacy `randn()` (`legacy_gauss`): the polar
+    /// Box–Muller method on pairs of `rand()`, the second value of each pair kept for the
+    /// next call,
+    ///
+    /// ```text
+    /// repeat x₁ = 2·rand() − 1, x₂ = 2·rand() − 1, r² = x₁² + x₂²  until 0 < r² < 1
+    /// f = √(−2·ln r² / r²);  return f·x₂, keep f·x₁
+    /// ```
+    pub fn randn(&mut self) -> f64 {
+        if let Some(g) = self.gauss.take() {
+            return g;
+        }
+        loop {
+            let x1 = 2.0 * self.rand() - 1.0;
+            let x2 = 2.0 * self.rand() - 1.0;
+            let r2 = x1 * x1 + x2 * x2;
+            if r2 < 1.0 && r2 != 0.0 {
+                let f = (-2.0 * r2.ln() / r2).sqrt();
+                self.gauss = Some(f * x1);
+                return f * x2;
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -97,6 +124,15 @@ mod tests {
         let mut r = Mt19937::new(5489);
         let last = (0..10_000).map(|_| r.next_u32()).last();
         assert_eq!(last, Some(4_123_659_995));
+    }
+
+    #[test]
+    fn randn_matches_numpy_seed_0() {
+        // np.random.seed(0); np.random.randn(4)
+        let mut r = Mt19937::new(0);
+        for e in [1.764052345967664, 0.4001572083672233, 0.9787379841057392, 2.240893199201458] {
+            assert_eq!(r.randn(), e);
+        }
     }
 
     #[test]
