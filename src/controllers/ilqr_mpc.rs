@@ -48,6 +48,12 @@ pub struct IlqrMpcSettings {
     pub derivatives: Derivatives,
     /// The value-function update.
     pub value_update: ValueUpdate,
+    /// `Some(S)`: the initial guess is numpy's `seed(S); randn·1e-4` (the reference seeds
+    /// before `init`); `None`: the constant 1e-4 N·m.
+    pub init_seed: Option<u32>,
+    /// Plan within the torque limit (false: unbounded plans, as the reference; the output is
+    /// clamped either way).
+    pub bounded: bool,
 }
 
 impl IlqrMpcSettings {
@@ -61,6 +67,8 @@ impl IlqrMpcSettings {
             line_search: self.line_search,
             derivatives: self.derivatives,
             value_update: self.value_update,
+            bounded: self.bounded,
+            init_seed: self.init_seed,
             n_x: self.n_x,
             scheme: self.scheme,
             weights: self.weights,
@@ -83,6 +91,8 @@ impl IlqrMpcSettings {
             line_search: false,
             derivatives: Derivatives::Reference,
             value_update: ValueUpdate::Exact,
+            init_seed: None,
+            bounded: true,
         }
     }
 }
@@ -114,21 +124,22 @@ impl IlqrMpc {
             derivatives: s.derivatives,
             init_torque_nm: 1e-4,
             value_update: s.value_update,
-            bounded: true,
-            init_seed: None,
+            bounded: s.bounded,
+            init_seed: s.init_seed,
         };
+        let plan_limit = if s.bounded { limit } else { TorqueLimit::NONE };
         let solver = match s.n_x {
             2 => Solver::Two(Box::new(Ilqr::new(
                 RefPendulum2::new(params, s.scheme, s.dt_s, s.weights),
                 ilqr,
                 &State::DOWN,
-                limit,
+                plan_limit,
             )?)),
             3 => Solver::Three(Box::new(Ilqr::new(
                 RefPendulum3::new(params, s.scheme, s.dt_s, s.weights),
                 ilqr,
                 &State::DOWN,
-                limit,
+                plan_limit,
             )?)),
             n => {
                 return Err(PlanError::BadSetting {
@@ -178,7 +189,7 @@ fn tick<const NX: usize, F: Formulation<NX>>(
 
 fn warm_up<const NX: usize, F: Formulation<NX>>(s: &mut Ilqr<NX, F>, x0: &State, iters: usize) {
     s.set_start(x0);
-    s.set_controls(&[]);
+    s.restart_controls();
     s.reset_regularization();
     for it in 1..=iters {
         match s.iterate(it) {

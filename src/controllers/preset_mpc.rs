@@ -23,6 +23,8 @@ pub struct RawMpc {
     line_search: Option<Field<bool>>,
     derivatives: Option<Field<String>>,
     value_update: Option<Field<String>>,
+    bounded: Option<Field<bool>>,
+    init_seed: Option<Field<i64>>,
     s_cu: Option<Field<f64>>,
     s_cp: Option<Field<f64>>,
     s_cv: Option<Field<f64>>,
@@ -57,5 +59,7 @@ pub fn mpc_settings(loc: &dyn Locator, raw: &RawMpc) -> Result<IlqrMpcSettings, 
         derivatives: v.derivatives,
         value_update: v.value_update,
         weights: v.weights,
+        init_seed: v.init_seed,
+        bounded: v.bounded,
     })
 }

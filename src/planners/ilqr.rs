@@ -169,10 +169,7 @@ impl<const NX: usize, F: Formulation<NX>> Ilqr<NX, F> {
             xs: vec![x0; n],
             us: match settings.init_seed {
                 None => vec![settings.init_torque_nm; n - 1],
-                Some(seed) => {
-                    let mut rng = crate::rng::Mt19937::new(seed);
-                    (0..n - 1).map(|_| limit.clamp(rng.randn() * 0.0001)).collect()
-                }
+                Some(seed) => randn_controls(seed, n - 1, limit),
             },
             xs_new: vec![x0; n],
             us_new: vec![0.0; n - 1],
@@ -211,6 +208,18 @@ impl<const NX: usize, F: Formulation<NX>> Ilqr<NX, F> {
             *dst = self.limit.clamp(*src);
         }
         self.rollout();
+    }
+
+    /// Restart from `None` controls: the reference's random guess when `init_seed` is set
+    /// (drawn afresh from the seed), else zero; then roll out.
+    pub fn restart_controls(&mut self) {
+        match self.settings.init_seed {
+            Some(seed) => {
+                let us = randn_controls(seed, self.us.len(), self.limit);
+                self.set_controls(&us);
+            }
+            None => self.set_controls(&[]),
+        }
     }
 
     /// Reset the regulariser to its initial value.
@@ -363,6 +372,12 @@ impl<const NX: usize, F: Formulation<NX>> Ilqr<NX, F> {
     pub fn decoded_states(&self) -> Vec<State> {
         self.xs.iter().map(|x| self.problem.decode(x)).collect()
     }
+}
+
+/// numpy's `seed(S); randn(n)·1e-4` (the reference's initial guess), within `limit`.
+fn randn_controls(seed: u32, n: usize, limit: TorqueLimit) -> Vec<f64> {
+    let mut rng = crate::rng::Mt19937::new(seed);
+    (0..n).map(|_| limit.clamp(rng.randn() * 0.0001)).collect()
 }
 
 /// The iLQR planner: the reference problem in the 2- or 3-state formulation.

@@ -31,6 +31,10 @@ pub struct IlqrKeys<'a> {
     pub derivatives: &'a Option<Field<String>>,
     /// `value_update`
     pub value_update: &'a Option<Field<String>>,
+    /// `bounded`
+    pub bounded: &'a Option<Field<bool>>,
+    /// `init_seed`
+    pub init_seed: &'a Option<Field<i64>>,
     /// `n_x`
     pub n_x: &'a Option<Field<i64>>,
     /// `integrator`
@@ -56,6 +60,10 @@ pub struct IlqrValues {
     pub derivatives: Derivatives,
     /// The value-function update.
     pub value_update: ValueUpdate,
+    /// Plan within the torque limit.
+    pub bounded: bool,
+    /// numpy's `seed(S); randn·1e-4` initial guess.
+    pub init_seed: Option<u32>,
     /// 2 or 3 states.
     pub n_x: usize,
     /// Discretisation.
@@ -77,6 +85,8 @@ impl IlqrValues {
             line_search: d.line_search,
             derivatives: d.derivatives,
             value_update: d.value_update,
+            bounded: d.bounded,
+            init_seed: d.init_seed,
             n_x: 2,
             scheme: Scheme::Rk4,
             weights: CostWeights { s_cu: 0.0, s_cp: 0.0, s_cv: 0.0, s_cen: 0.0, f_cp: 0.0, f_cv: 0.0, f_cen: 0.0 },
@@ -131,6 +141,11 @@ impl IlqrValues {
             line_search: k.line_search.as_ref().map_or(self.line_search, |f| *f.get_ref()),
             derivatives,
             value_update,
+            bounded: k.bounded.as_ref().map_or(self.bounded, |f| *f.get_ref()),
+            init_seed: match k.init_seed {
+                Some(f) => Some(integer(loc, &name("init_seed"), f, 0, i64::from(u32::MAX), "")? as u32),
+                None => self.init_seed,
+            },
             n_x: int("n_x", k.n_x, self.n_x, 2, 3)?,
             scheme,
             weights: CostWeights {
@@ -157,6 +172,8 @@ macro_rules! ilqr_keys {
             line_search: &$raw.line_search,
             derivatives: &$raw.derivatives,
             value_update: &$raw.value_update,
+            bounded: &$raw.bounded,
+            init_seed: &$raw.init_seed,
             n_x: &$raw.n_x,
             integrator: &$raw.integrator,
             weights: [&$raw.s_cu, &$raw.s_cp, &$raw.s_cv, &$raw.s_cen, &$raw.f_cp, &$raw.f_cv, &$raw.f_cen],

@@ -313,10 +313,11 @@ fn ilqr_spec(loc: &Loc<'_>, raw: &RawPlan) -> Result<PlanSpec, ConfigError> {
             (None, Derivatives::Reference) => ValueUpdate::Sympy,
             _ => v.value_update,
         },
-        bounded: raw.bounded.as_ref().map_or(v.derivatives != Derivatives::Reference, |f| *f.get_ref()),
-        init_seed: match &raw.init_seed {
-            Some(f) => Some(integer(loc, "init_seed", f, 0, i64::from(u32::MAX), "")? as u32),
-            None => (v.derivatives == Derivatives::Reference).then_some(0),
+        bounded: if raw.bounded.is_none() { v.derivatives != Derivatives::Reference } else { v.bounded },
+        init_seed: if raw.init_seed.is_none() && v.derivatives == Derivatives::Reference {
+            Some(0)
+        } else {
+            v.init_seed
         },
     };
     let dt_s = num(loc, "dt_s", required(loc, "dt_s", &raw.dt_s, "the step in s, e.g. 0.01")?, Bound::Open(0.0), 1.0)?;

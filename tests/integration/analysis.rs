@@ -237,3 +237,44 @@ fn the_leaderboard_entry_reproduces_the_reference_row() {
     let row = md.lines().find(|l| l.starts_with("| leaderboard-energy-shaping-lqr ")).expect("the entry is a default");
     assert!(row.ends_with("| 1/1 | 5.18 | 13.44 | 1.00 | 4.76 | 4.09 | 0.062 | 65.11 | 0.666 |"), "{row}");
 }
+
+/// Every deterministic criterion of the unmodified reference benchmarker (seed 0, 10 and 100
+/// iterations, energy shaping + LQR on the benchmark plant): `data/golden/toolkit/`.
+#[test]
+fn every_criterion_matches_the_reference_benchmarker_at_seed_0() {
+    for iterations in [10, 100] {
+        let file = format!("data/golden/toolkit/benchmark_energy_shaping_lqr_seed0_it{iterations}.csv");
+        let text = std::fs::read_to_string(crate::repo(&file)).unwrap();
+        let r = bench("energy-shaping-lqr", iterations, 0);
+        let ours = |c: &str| -> f64 {
+            match c {
+                "consistency" => f64::from(r.consistency),
+                "robustness" => f64::from(r.robustness),
+                "sensitivity" => f64::from(r.sensitivity),
+                "reduced_torque_limit" => f64::from(r.reduced_torque_limit),
+                "min_successful_torque" => r.min_successful_torque,
+                "swingup_time" => r.swingup_time,
+                "energy" => r.energy,
+                "smoothness" => r.smoothness,
+                "iterations" => iterations as f64,
+                other => panic!("{file}: criterion {other} not compared"),
+            }
+        };
+        let mut compared = 0;
+        for line in text.lines().skip(1) {
+            let f: Vec<&str> = line.split(',').collect();
+            if f[2] != "1" {
+                continue; // `frequency` is a wall-clock measurement
+            }
+            let want: f64 = f[1].parse().unwrap();
+            let got = ours(f[0]);
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                "{file}: {} = {got}, the reference's {want}",
+                f[0]
+            );
+            compared += 1;
+        }
+        assert_eq!(compared, 9, "{file}");
+    }
+}

@@ -17,6 +17,7 @@ mod profiles;
 mod record;
 mod runtime;
 mod scenarios;
+mod toolkit;
 mod tools;
 mod torque_bound;
 mod vcan;
