@@ -163,7 +163,8 @@ fn on_binding(s: &mut AppState, b: Binding) -> Vec<Action> {
             let failed = s.preflight.as_ref().map_or(0, |p| p.checks.iter().filter(|c| !c.0).count());
             s.show_preflight = true;
             s.log_line(format!(
-                "arm refused: {failed} pre-flight check(s) failed (see the pre-flight screen; restart with                  --override-preflight to arm anyway, recorded)"
+                "arm refused: {failed} pre-flight check(s) failed (see the pre-flight screen; restart with \
+                 --override-preflight to arm anyway, recorded)"
             ));
         }
         Binding::Arm if s.mode == Mode::Hardware => {

@@ -132,7 +132,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let preflight = cleared.preflight.map(|p| PreflightView {
         checks: p.checks.iter().map(|c| (c.pass, c.name.to_string(), c.value.clone(), c.bound.clone())).collect(),
         pass: p.pass,
-        overridden: a.override_preflight,
+        overridden: a.override_preflight && !p.pass,
     });
     let mut builder = SessionBuilder::new(SessionConfig::from_profile(&profile));
     let events = builder.events(1024);
@@ -177,7 +177,16 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     }
     state.recording = rec.record.as_ref().or(rec.csv.as_ref()).map(|p| (p.display().to_string(), 0));
     let exit = run_ui(&mut state, &handle, &events, &latch, &profile);
-    finish(handle, exit, a, recorder)
+    let extra = json!({
+        "backend": backend.as_str(),
+        "preflight": state.preflight.as_ref().map(|p| json!({
+            "checks": p.checks.iter().map(|c| json!({"name": c.1, "pass": c.0, "value": c.2, "bound": c.3})).collect::<Vec<_>>(),
+            "pass": p.pass,
+            "overridden": p.overridden,
+        })),
+        "software": format!("{} ({})", env!("CARGO_PKG_VERSION"), env!("PENDULUM_GIT_COMMIT")),
+    });
+    finish(handle, exit, a, recorder, extra, opened.emulator)
 }
 
 /// The console asks for its confirmation when arming on hardware (in the UI).
@@ -438,6 +447,8 @@ fn finish(
     exit: Result<Exit, String>,
     a: &ConsoleArgs,
     recorder: crate::session::Recording,
+    extra: serde_json::Value,
+    emulator: Option<std::thread::JoinHandle<crate::hardware::virtual_motor::VirtualMotor>>,
 ) -> Result<ExitCode, CliError> {
     if matches!(exit, Ok(Exit::InputClosed) | Err(_)) {
         handle.estop(); // the operator's terminal is gone or the UI failed: stop the motor
@@ -447,6 +458,10 @@ fn finish(
     let recording_failed = !recorder.finish(&report).map_err(CliError::Failed)?.errors.is_empty();
     let mut summary = summary_json(&report, &exit);
     summary["recording_failed"] = json!(recording_failed);
+    for (k, v) in extra.as_object().into_iter().flatten() {
+        summary[k] = v.clone();
+    }
+    summary["emulator"] = json!(emulator.and_then(crate::session::emulator_end));
     if let Some(path) = &a.summary {
         write_json_atomic(path, &summary)?;
     }

@@ -6,7 +6,7 @@
 //! disable sequence still runs.
 
 use super::CliError;
-use super::common::{ProfileArgs, confirm_hardware, is_stdout, parse_seconds};
+use super::common::{ProfileArgs, confirm_hardware, is_stdout};
 use super::paths::{Files, write_json_atomic};
 use crate::config::MotorBackend;
 use crate::session::{BringUpMotor, Closed, choose_backend};
@@ -147,7 +147,13 @@ pub fn status(a: &ToolArgs) -> Result<ExitCode, CliError> {
             t.finish(a, true, v)
         }
         Err(e) => {
-            t.say(&format!("{who}: no answer: {e}"));
+            let what = match e {
+                crate::actuator::HwError::MotorFault(code) => {
+                    format!("answered with error code {code} (a motor fault)")
+                }
+                _ => format!("no answer: {e}"),
+            };
+            t.say(&format!("{who}: {what}"));
             t.finish(a, false, json!({"tool": "status", "motor": who, "ok": false, "error": e.to_string()}))
         }
     }
@@ -180,8 +186,9 @@ pub fn enable(a: &ToolArgs, hold_s: f64) -> Result<ExitCode, CliError> {
                 r.missed,
                 if r.interrupted { " (interrupted)" } else { "" }
             ));
-            let v = json!({"tool": "enable", "motor": who, "ok": true, "hold": r});
-            t.finish(a, true, v)
+            // interrupted: the hold did not run its course (exit 1, as `profile` and `run`)
+            let v = json!({"tool": "enable", "motor": who, "ok": !r.interrupted, "hold": r});
+            t.finish(a, !r.interrupted, v)
         }
         Err(e) => {
             t.say(&format!("{who}: enable failed: {e}"));
@@ -252,6 +259,8 @@ pub fn profile(a: &ToolArgs, exchanges: u64) -> Result<ExitCode, CliError> {
 
 /// Parse `--hold`.
 pub fn parse_hold(s: &str) -> Result<f64, String> {
-    let v = parse_seconds(s)?;
-    if v > 3600.0 { Err(format!("{v} s is longer than an hour (accepted: 0 < S ≤ 3600)")) } else { Ok(v) }
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 3600.0 => Ok(v),
+        _ => Err(format!("'{s}' is not a hold time in seconds (accepted: 0 < S ≤ 3600)")),
+    }
 }

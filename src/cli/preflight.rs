@@ -38,14 +38,22 @@ pub fn run(a: &PreflightArgs) -> Result<ExitCode, CliError> {
     if backend == MotorBackend::Can {
         super::common::confirm_hardware(&profile)?;
     }
-    let mut motor = BringUpMotor::open(&profile, backend, None).map_err(CliError::failed)?;
     let inputs = PreflightInputs {
         controller: a.controller.clone(),
         recording_dir: (!a.no_record).then(|| profile.recording.directory.clone()),
         duration_s: a.duration,
     };
-    let p = run_preflight(&mut motor, &profile, &inputs);
-    let closed = motor.close();
+    // a motor that cannot be opened (no interface, no bus) still gets its table and JSON
+    let (p, disabled) = match BringUpMotor::open(&profile, backend, None) {
+        Ok(mut motor) => {
+            let p = run_preflight(&mut motor, &profile, &inputs);
+            (p, motor.close().disabled)
+        }
+        Err(e @ crate::session::SessionError::Bus { .. }) => {
+            (crate::session::preflight_unopened(&profile, backend, &e.to_string()), true)
+        }
+        Err(e) => return Err(CliError::failed(e)),
+    };
     let text = p.table();
     if t.json.as_deref().is_some_and(is_stdout) {
         errln!("{}", text.trim_end());
@@ -54,8 +62,8 @@ pub fn run(a: &PreflightArgs) -> Result<ExitCode, CliError> {
     }
     if let Some(path) = &t.json {
         let mut v = serde_json::to_value(&p).map_err(CliError::failed)?;
-        v["motor_disabled"] = serde_json::json!(closed.disabled);
+        v["motor_disabled"] = serde_json::json!(disabled);
         write_json_atomic(path, &v)?;
     }
-    Ok(if p.pass && closed.disabled { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+    Ok(if p.pass && disabled { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }

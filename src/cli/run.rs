@@ -228,6 +228,12 @@ fn refusal(report: &SessionReport) -> Option<String> {
 fn print_outcome(report: &SessionReport, samples: usize, quiet_stdout: bool) -> Result<ExitCode, CliError> {
     let s = &report.stats;
     let fin = &report.last;
+    if !report.disable_confirmed {
+        errln!(
+            "WARNING: the motor did not answer the disable sequence (the frames were sent): check that it is out \
+             of motor mode (`pendulum motor status`, or power it off)"
+        );
+    }
     if let (None, Some(why)) = (report.fault, refusal(report)) {
         errln!("failed session: {why}; the controller never ran; motor disabled: {}", report.motor_disabled);
         return Ok(ExitCode::FAILURE);
@@ -289,6 +295,7 @@ fn summary_json(
         "trips": trips,
         "session_state": r.state.as_str(),
         "motor_disabled": r.motor_disabled,
+        "disable_confirmed": r.disable_confirmed,
         "last_command_torque_nm": r.last_command.map_or(0.0, |c| c.torque_nm),
         "dropped_samples": rec.dropped_samples.max(s.dropped_samples),
         "recording": rec,

@@ -110,8 +110,12 @@ impl<T: CanTransport> CanMotor<T> {
     /// which the firmware answers with its state and, outside motor mode, ignores (in motor
     /// mode it replaces a stored command with zero — the safe side).
     pub fn read(&mut self) -> Result<MotorState, HwError> {
+        self.read_within(self.reply_timeout.max(ENABLE_REPLY_TIMEOUT))
+    }
+
+    fn read_within(&mut self, timeout: Duration) -> Result<MotorState, HwError> {
         let sent = Instant::now();
-        let r = self.transact(&ZERO_COMMAND, self.reply_timeout.max(ENABLE_REPLY_TIMEOUT))?;
+        let r = self.transact(&ZERO_COMMAND, timeout)?;
         self.state_of(&r, sent)
     }
 
@@ -160,7 +164,9 @@ impl<T: CanTransport> Motor for CanMotor<T> {
 
     fn exchange(&mut self, cmd: &MotorCommand) -> Result<MotorState, HwError> {
         if !self.enabled {
-            return Err(HwError::NotEnabled);
+            // Disarmed: a zero command (ignored outside motor mode, and a safe zero if the
+            // motor was left in it) so the loop still sees the pendulum; never `cmd`.
+            return self.read_within(self.reply_timeout);
         }
         let sent = Instant::now();
         let r = self.transact(&encode_command_bounded(cmd, &self.spec), self.reply_timeout)?;

@@ -209,8 +209,9 @@ impl SimMotor {
             pos_rad: p,
             vel_rad_s: v,
             torque_nm: t,
-            temperature_c: Some(25.0),
-            error_code: Some(0),
+            // only 8-byte replies carry them (a fault's error code forces one, as on the emulator)
+            temperature_c: (self.spec.reply_len == 8).then_some(25.0),
+            error_code: (self.spec.reply_len == 8).then_some(0),
             round_trip_s: 0.0,
         }
     }

@@ -227,8 +227,9 @@ impl VirtualMotor {
                 other => other?,
             };
             let now = Instant::now();
+            // the watchdog is the host going quiet in wall time, in either clocking
+            self.watchdog_check(now);
             if clocking == Clocking::RealTime {
-                self.watchdog_check(now);
                 self.advance(now.duration_since(last).as_secs_f64());
                 last = now;
             }

@@ -291,6 +291,7 @@ fn finish(
         state: runner.state,
         fault: runner.state.fault(),
         motor_disabled: shutdown_ok && !runner.motor_enabled,
+        disable_confirmed: shutdown_ok && runner.disable_confirmed,
         last_command: runner.last_sent,
         stats,
         events: std::mem::take(&mut runner.events),

@@ -48,6 +48,8 @@ pub struct Runner {
     pub(super) motor_enabled: bool,
     pub(super) pending: MotorCommand,
     pub(super) last_sent: Option<MotorCommand>,
+    /// The last disable sequence was answered.
+    pub(super) disable_confirmed: bool,
     pub(super) stop: Option<StopSequence>,
     pub(super) thermal: ThermalEstimate,
     pub(super) disable_after_exchange: bool,
@@ -95,6 +97,7 @@ impl Runner {
             reset_controller: false,
             last: MotorState::default(),
             missed: 0,
+            disable_confirmed: true,
             overruns_in_row: 0,
             tick: 0,
             run_start_tick: 0,
@@ -185,6 +188,7 @@ impl Runner {
                 Some(m)
             }
             Err(HwError::MotorFault(code)) => {
+                self.last.error_code = Some(code); // the reply's other fields are not trusted
                 self.trip(Fault::MotorError(code));
                 None
             }
@@ -281,9 +285,13 @@ impl Runner {
     }
 
     pub(super) fn disable_motor(&mut self) {
-        if let Err(e) = self.motor.disable() {
-            self.log(EventKind::MotorCallFailed(e.to_string()));
-        }
+        self.disable_confirmed = match self.motor.disable() {
+            Ok(()) => true,
+            Err(e) => {
+                self.log(EventKind::MotorCallFailed(e.to_string()));
+                false
+            }
+        };
         if self.motor_enabled {
             self.motor_enabled = false;
             self.log(EventKind::MotorDisabled);

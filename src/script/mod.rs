@@ -173,6 +173,10 @@ pub fn run_scenario(sc: &Scenario, opts: &ScriptOptions) -> Result<ScriptOutcome
         .with("scenario", format!("{} ({})", sc.name, sc.path.display()))
         .with("mode", if p.mode == Mode::Fast { "fast" } else { "paced" })
         .with("backend", p.motor.backend.as_str());
+    let meta = match crate::session::preset_text(&sc.controller) {
+        Some(text) => meta.with("preset", text),
+        None => meta,
+    };
     let meta = match &p.preflight {
         Some((pf, overridden)) => meta.with(
             "preflight",

@@ -118,6 +118,10 @@ pub struct LinkProfile {
 
 /// The |θ̇| above which `zero` refuses, rad/s.
 pub const ZERO_MAX_VELOCITY_RAD_S: f64 = 0.05;
+/// Reads (10 ms apart) that must all be at rest before `zero`.
+pub const ZERO_REST_READS: usize = 5;
+/// The spread of those reads' positions accepted, rad.
+pub const ZERO_MAX_SPREAD_RAD: f64 = 0.005;
 
 impl BringUpMotor {
     /// Open the profile's motor on `backend` (from [`super::choose_backend`]); a simulated or
@@ -242,20 +246,32 @@ impl BringUpMotor {
             }
             Ok(report)
         });
-        let disabled = self.disable();
-        let report = result?;
-        disabled.map(|()| report)
+        // an unanswered disable is reported by `close` (which tries again), not here: the
+        // hold's replies stay the result
+        let _ = self.disable();
+        result
     }
 
     /// Set the encoder zero at the current pose, refusing while the pendulum moves; returns
     /// the position read after zeroing.
     pub fn zero(&mut self) -> Result<MotorState, HwError> {
-        let before = self.read()?;
-        if before.vel_rad_s.abs() > ZERO_MAX_VELOCITY_RAD_S {
+        // at rest means still over a while, not one reading at a turning point of a swing
+        let mut reads = Vec::with_capacity(ZERO_REST_READS);
+        for i in 0..ZERO_REST_READS {
+            if i > 0 {
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            reads.push(self.read()?);
+        }
+        let vmax = reads.iter().fold(0.0_f64, |m, s| m.max(s.vel_rad_s.abs()));
+        let (lo, hi) =
+            reads.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), s| (l.min(s.pos_rad), h.max(s.pos_rad)));
+        if vmax > ZERO_MAX_VELOCITY_RAD_S || hi - lo > ZERO_MAX_SPREAD_RAD {
             return Err(HwError::Refused(format!(
-                "refusing to zero while the pendulum moves: |θ̇| = {:.3} rad/s (accepted: ≤ {ZERO_MAX_VELOCITY_RAD_S} \
-                 rad/s; wait until it hangs still)",
-                before.vel_rad_s.abs()
+                "refusing to zero while the pendulum moves: over {ZERO_REST_READS} reads max |θ̇| = {vmax:.3} rad/s, θ \
+                 spread {:.4} rad (accepted: ≤ {ZERO_MAX_VELOCITY_RAD_S} rad/s and ≤ {ZERO_MAX_SPREAD_RAD} rad; wait \
+                 until it hangs still)",
+                hi - lo
             )));
         }
         match self.link.as_mut().expect("open until closed") {
@@ -267,7 +283,14 @@ impl BringUpMotor {
                 ));
             }
         }
-        self.read()
+        let after = self.read()?;
+        if after.vel_rad_s.abs() > ZERO_MAX_VELOCITY_RAD_S {
+            return Err(HwError::Refused(format!(
+                "the zero was set, but the pendulum moved meanwhile (|θ̇| = {:.3} rad/s): zero it again at rest",
+                after.vel_rad_s.abs()
+            )));
+        }
+        Ok(after)
     }
 
     /// `n` zero-torque exchanges as fast as the link allows (enabled for the run, disabled
@@ -297,9 +320,8 @@ impl BringUpMotor {
             p.round_trip_max_s = rtt.last().copied().unwrap_or(f64::NAN);
             Ok(p)
         });
-        let disabled = self.disable();
-        let p = result?;
-        disabled.map(|()| p)
+        let _ = self.disable(); // as in `hold`: `close` reports an unanswered disable
+        result
     }
 
     /// Disable (again: idempotent), release the bus and report what is known afterwards.

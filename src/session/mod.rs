@@ -15,5 +15,7 @@ pub use bringup::{BringUpMotor, Closed, HoldReport, LinkProfile, MotorStateJson,
 pub use hardware::{choose_backend, drives_hardware};
 pub use motor::{EmulatorEnd, OpenedMotor, SessionError, emulator_end, open_motor, open_virtual_motor};
 pub use plan::{CheckedPlan, PlanFailure, plan_within_limits};
-pub use preflight::{Check, Cleared, Preflight, PreflightInputs, PreflightRefusal, open_checked, run_preflight};
+pub use preflight::{
+    Check, Cleared, Preflight, PreflightInputs, PreflightRefusal, open_checked, preflight_unopened, run_preflight,
+};
 pub use recording::{Recording, preset_text, session_meta, start_recording, timestamp_utc};

@@ -106,7 +106,8 @@ pub fn run_preflight(m: &mut BringUpMotor, profile: &Profile, inputs: &Preflight
     let reads: Vec<_> = if first.is_ok() { (0..REST_READS).map(|_| m.read()).collect() } else { Vec::new() };
     checks.push(plausible(m, &reads));
     let states: Vec<_> = reads.iter().filter_map(|r| r.as_ref().ok()).collect();
-    let last = states.last().copied();
+    // the checks below need every read: one answer in ten says nothing about rest or the link
+    let last = if states.len() == REST_READS { states.last().copied() } else { None };
     checks.push(match last {
         Some(s) => check(
             "at rest near zero",
@@ -116,7 +117,9 @@ pub fn run_preflight(m: &mut BringUpMotor, profile: &Profile, inputs: &Preflight
                 "|θ| ≤ {NEAR_ZERO_RAD} rad, |θ̇| < {REST_VELOCITY_RAD_S} rad/s (zero it with `pendulum motor zero`)"
             ),
         ),
-        None => check("at rest near zero", false, "no reading", "a reading"),
+        None => {
+            check("at rest near zero", false, format!("{} of {REST_READS} reads answered", states.len()), "every read")
+        }
     });
     checks.push(match last {
         Some(s) => check(
@@ -125,7 +128,9 @@ pub fn run_preflight(m: &mut BringUpMotor, profile: &Profile, inputs: &Preflight
             format!("|θ| {:.4} rad", s.pos_rad.abs()),
             format!("< safety.max_position_rad = {:.4} rad", profile.safety.max_position_rad),
         ),
-        None => check("position limit", false, "no reading", "a reading"),
+        None => {
+            check("position limit", false, format!("{} of {REST_READS} reads answered", states.len()), "every read")
+        }
     });
     checks.push(within_variant(profile, m));
     if let Some(c) = &inputs.controller {
@@ -137,6 +142,16 @@ pub fn run_preflight(m: &mut BringUpMotor, profile: &Profile, inputs: &Preflight
     checks.push(command_timeout(profile, m.backend()));
     let pass = checks.iter().all(|c| c.pass);
     Preflight { checks, pass }
+}
+
+/// The pre-flight of a motor that could not even be opened (e.g. no such CAN interface): the
+/// interface check and a failed `motor answers` with the reason.
+pub fn preflight_unopened(profile: &Profile, backend: MotorBackend, why: &str) -> Preflight {
+    let checks = vec![
+        interface(profile, backend),
+        check("motor answers", false, format!("not opened: {why}"), "a reply with the profile's id"),
+    ];
+    Preflight { checks, pass: false }
 }
 
 fn interface(profile: &Profile, backend: MotorBackend) -> Check {
@@ -257,8 +272,8 @@ fn round_trip(profile: &Profile, states: &[&crate::actuator::MotorState]) -> Che
     const NAME: &str = "link round trip";
     let period = profile.loop_.period_s();
     let bound = format!("p99 < the loop period {:.3} ms", period * 1e3);
-    if states.is_empty() {
-        return check(NAME, false, "no reply", bound);
+    if states.len() < REST_READS {
+        return check(NAME, false, format!("{} of {REST_READS} reads answered", states.len()), bound);
     }
     let mut rtt: Vec<f64> = states.iter().map(|s| s.round_trip_s).collect();
     rtt.sort_by(f64::total_cmp);
@@ -375,7 +390,13 @@ pub fn open_checked(
     if backend == MotorBackend::Sim {
         return Ok(Cleared { opened: super::open_motor(profile, backend, x0)?, preflight: None, overridden: false });
     }
-    let mut m = BringUpMotor::open(profile, backend, x0)?;
+    let mut m = match BringUpMotor::open(profile, backend, x0) {
+        Ok(m) => m,
+        Err(e @ super::SessionError::Bus { .. }) => {
+            return Err(PreflightRefusal::Failed(preflight_unopened(profile, backend, &e.to_string())));
+        }
+        Err(e) => return Err(e.into()),
+    };
     let p = run_preflight(&mut m, profile, inputs);
     if !p.pass && !override_failures {
         m.close();

@@ -14,6 +14,9 @@ pub struct SessionReport {
     pub fault: Option<Fault>,
     /// Whether the motor ended disabled (always true unless `disable` failed).
     pub motor_disabled: bool,
+    /// The motor answered the last disable sequence (false: the frames were sent but a silent
+    /// motor or bus did not confirm them).
+    pub disable_confirmed: bool,
     /// The last command sent to the motor.
     pub last_command: Option<MotorCommand>,
     /// Loop statistics.

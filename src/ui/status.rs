@@ -61,6 +61,9 @@ pub fn hints(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     if area.width >= 90 {
         text += &format!("{}/{} kick {} plan ", k(Binding::KickPlus), k(Binding::KickMinus), k(Binding::Plan));
     }
+    if s.preflight.is_some() && area.width >= 100 {
+        text += &format!("{} pre-flight ", k(Binding::Preflight));
+    }
     text += &format!("{} quit {} help", k(Binding::Quit), k(Binding::Help));
     let line = Line::from(vec![Span::styled(" Space/Esc E-STOP ", t.alarm()), Span::styled(text, t.dim())]);
     f.render_widget(Paragraph::new(line), area);

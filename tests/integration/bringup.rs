@@ -52,7 +52,8 @@ fn every_tool_works_on_the_virtual_backend_and_leaves_the_motor_disabled() {
     assert_eq!(code, 0, "{t}");
     left_disabled(&j, "disable");
 
-    let (code, j, t) = tool(&["motor", "zero"], &["sim.theta0_rad=0.5"]);
+    // hanging still one turn around: at rest, but not at the zero
+    let (code, j, t) = tool(&["motor", "zero"], &["sim.theta0_rad=6.283185307179586"]);
     assert_eq!(code, 0, "{t}");
     assert!(j["state"]["pos_rad"].as_f64().unwrap().abs() < 0.5_f64.to_radians(), "verified zero: {j}");
     left_disabled(&j, "zero");
@@ -72,6 +73,42 @@ fn zero_is_refused_while_the_pendulum_moves() {
     assert_eq!(code, 1, "{t}");
     assert!(t.contains("refusing to zero while the pendulum moves") && t.contains("≤ 0.05 rad/s"), "{t}");
     left_disabled(&j, "zero refused");
+    // released at 0.5 rad: θ̇ = 0 at the first read (a turning point), but it swings
+    let (code, _, t) = tool(&["motor", "zero"], &["sim.theta0_rad=0.5"]);
+    assert_eq!(code, 1, "one reading at a turning point is not rest: {t}");
+    assert!(t.contains("over 5 reads"), "{t}");
+}
+
+#[test]
+fn status_names_an_error_code_as_an_answer_not_silence() {
+    let (code, j, t) =
+        tool(&["motor", "status"], &["motor.model=ak80-6-v2", "virtual.error_code=1", "virtual.error_code_after=1"]);
+    assert_eq!(code, 1, "{t}");
+    assert!(t.contains("answered with error code 1"), "{t}");
+    assert_eq!(j["ok"], false);
+}
+
+#[test]
+fn a_bus_that_cannot_be_opened_still_gets_a_preflight_table() {
+    let o = pendulum(&[
+        "preflight",
+        "--set",
+        "motor.backend=can",
+        "--set",
+        "motor.interface=nosuchcan9",
+        "--hardware",
+        "--json",
+        "-",
+    ]);
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", text(&o)));
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert_eq!(j["pass"], false);
+    let c = &j["checks"];
+    assert_eq!(c[0]["name"], "interface");
+    assert_eq!(c[0]["pass"], false);
+    assert!(c[0]["value"].as_str().unwrap().contains("nosuchcan9"), "{c}");
+    assert_eq!(c[1]["name"], "motor answers");
+    assert!(text(&o).contains("FAIL interface"), "{}", text(&o));
 }
 
 #[test]
