@@ -29,6 +29,9 @@ pub const EVENT_CAPACITY: usize = 4096;
 
 /// Whether the loop goes on after a tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
+// A sample moves by value once per tick; boxing it would allocate in the loop, which never
+// allocates.
+#[allow(clippy::large_enum_variant)]
 pub enum Flow {
     /// Keep ticking; here is the tick's sample.
     Continue(Telemetry),
