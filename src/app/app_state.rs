@@ -111,6 +111,8 @@ pub struct AppState {
     pub angle: Series,
     /// Torque history (commanded), N·m.
     pub torque: Series,
+    /// Torque history (measured, the motor's reply), N·m.
+    pub torque_measured: Series,
     /// Phase portrait (θ wrapped, θ̇) of the last seconds.
     pub phase: VecDeque<(f64, f64)>,
     /// Event log, newest last.
@@ -174,6 +176,7 @@ impl AppState {
             stats: LoopStats::default(),
             angle: Series::new(HISTORY_S, 2048),
             torque: Series::new(HISTORY_S, 2048),
+            torque_measured: Series::new(HISTORY_S, 2048),
             phase: VecDeque::with_capacity(512),
             log: VecDeque::with_capacity(LOG_LINES),
             confirm: None,

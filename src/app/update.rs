@@ -105,6 +105,7 @@ fn on_tick(s: &mut AppState, t: Telemetry, stats: LoopStats) {
     s.stats = stats;
     s.angle.push(t.time_s, t.pos_rad);
     s.torque.push(t.time_s, t.des_torque_nm);
+    s.torque_measured.push(t.time_s, t.torque_nm);
     if s.phase.len() == 300 {
         s.phase.pop_front();
     }

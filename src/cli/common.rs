@@ -55,16 +55,17 @@ impl RecordArgs {
         self.csv.as_deref().is_some_and(is_stdout)
     }
 
-    /// These sinks, or — for a session on hardware with no sink given and no `--no-record` —
-    /// a timestamped `.rrd` and `.csv` in the profile's `recording.directory` (created).
+    /// These sinks, or — for a session that records by default (the can and virtual
+    /// backends) with no sink given and no `--no-record` — a timestamped `.rrd` and `.csv` in
+    /// the profile's `recording.directory` (created; a name taken gets `-2`, `-3`, …).
     pub fn or_default(
         &self,
         profile: &crate::config::Profile,
-        hardware: bool,
+        by_default: bool,
         controller: &str,
     ) -> Result<Self, CliError> {
         let given = self.record.is_some() || self.csv.is_some() || self.rerun_connect.is_some();
-        if !hardware || given || self.no_record {
+        if !by_default || given || self.no_record {
             return Ok(self.clone());
         }
         let dir = &profile.recording.directory;
@@ -73,7 +74,12 @@ impl RecordArgs {
         })?;
         let safe: String =
             controller.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect();
-        let stem = format!("{}-{safe}", crate::session::timestamp_utc());
+        let base = format!("{}-{safe}", crate::session::timestamp_utc());
+        let taken = |s: &str| dir.join(format!("{s}.rrd")).exists() || dir.join(format!("{s}.csv")).exists();
+        let stem = (1..)
+            .map(|n| if n == 1 { base.clone() } else { format!("{base}-{n}") })
+            .find(|s| !taken(s))
+            .unwrap_or(base);
         Ok(Self {
             record: Some(dir.join(format!("{stem}.rrd"))),
             csv: Some(dir.join(format!("{stem}.csv"))),

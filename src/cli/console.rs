@@ -111,8 +111,8 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let initial = a.controller.clone().unwrap_or_else(|| "energy-shaping-lqr".into());
     let (controller, _) = build_controller(&initial, &profile).map_err(CliError::input)?;
     let backend = crate::session::choose_backend(&profile, a.hardware, a.sim).map_err(CliError::Input)?;
-    // A hardware session is recorded unless asked not to (checked writable before anything runs).
-    let rec = a.rec.or_default(&profile, mode == Mode::Hardware, &initial)?;
+    // A can or virtual session is recorded unless asked not to (checked writable before anything runs).
+    let rec = a.rec.or_default(&profile, mode != Mode::Sim, &initial)?;
     super::paths::Files::new().record(&rec).check()?;
     // The pre-flight runs before the session exists (the motor is only read); its verdict
     // gates the arm key inside the console, where the operator sees it.

@@ -96,8 +96,8 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     if on_hardware {
         super::common::confirm_hardware(&profile)?;
     }
-    // A hardware session is recorded unless asked not to (checked writable before anything runs).
-    let rec = a.rec.or_default(&profile, on_hardware, &a.controller)?;
+    // A can or virtual session is recorded unless asked not to (checked writable before anything runs).
+    let rec = a.rec.or_default(&profile, backend != MotorBackend::Sim, &a.controller)?;
     super::paths::Files::new().record(&rec).check()?;
     let cleared = super::common::open_for_session(
         &profile,

@@ -50,12 +50,12 @@ pub fn run(a: &ScriptArgs) -> Result<ExitCode, CliError> {
         signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
     }
     let profile = crate::script::load_profile(&sc).map_err(|e| CliError::Input(e.to_string()))?;
-    let on_hardware = crate::session::drives_hardware(&profile, a.hardware, a.sim).map_err(CliError::Input)?;
-    if on_hardware {
+    let backend = crate::session::choose_backend(&profile, a.hardware, a.sim).map_err(CliError::Input)?;
+    if backend == crate::config::MotorBackend::Can {
         super::common::confirm_hardware(&profile)?;
     }
-    // A hardware session is recorded unless asked not to (checked writable before anything runs).
-    let rec = a.rec.or_default(&profile, on_hardware, &sc.name)?;
+    // A can or virtual session is recorded unless asked not to (checked writable before anything runs).
+    let rec = a.rec.or_default(&profile, backend != crate::config::MotorBackend::Sim, &sc.name)?;
     super::paths::Files::new().record(&rec).check()?;
     let opts = ScriptOptions {
         recorder: rec.sinks(Some(sc.max_duration_s)),

@@ -32,6 +32,16 @@ pub fn render_mid(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     }
 }
 
+/// The angle axis: [−π/2, 3π/2] with down (0) and up (π) away from the edges.
+const ANGLE_AXIS: [f64; 2] = [-FRAC_PI_2, 3.0 * FRAC_PI_2];
+const ANGLE_LABELS: [&str; 5] = ["-π/2", "0", "π/2", "π", "3π/2"];
+/// Fewer labels when the chart has fewer rows than labels (they are spaced evenly).
+const ANGLE_LABELS_SHORT: [&str; 3] = ["-π/2", "π/2", "3π/2"];
+
+fn angle_labels(area: Rect) -> Vec<&'static str> {
+    if area.height >= 7 { ANGLE_LABELS.to_vec() } else { ANGLE_LABELS_SHORT.to_vec() }
+}
+
 fn angle_chart(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     let pts: Vec<(f64, f64)> = s.angle.points().into_iter().map(|(x, y)| (x, chart_angle(y))).collect();
     let b = s.angle.bounds();
@@ -42,25 +52,33 @@ fn angle_chart(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     ];
     let chart = Chart::new(data)
         .legend_position(None)
-        .block(Block::bordered().title(Span::styled(" θ [rad] ", t.title())))
+        .block(Block::bordered().title(Span::styled(" θ mod 2π [rad] ", t.title())))
         .x_axis(Axis::default().bounds(b))
-        .y_axis(Axis::default().bounds([-PI, TAU]).labels(["-π", "0", "π", "2π"]));
+        .y_axis(Axis::default().bounds(ANGLE_AXIS).labels(angle_labels(area)));
     f.render_widget(chart, area);
 }
 
 fn torque_chart(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     let pts = s.torque.points();
+    let meas = s.torque_measured.points();
     let b = s.torque.bounds();
     let lim = s.profile.torque_limit_nm;
     let (hi, lo) = ([(b[0], lim), (b[1], lim)], [(b[0], -lim), (b[1], -lim)]);
     let data = vec![
         Dataset::default().marker(Marker::Braille).graph_type(GraphType::Line).style(t.target()).data(&hi),
         Dataset::default().marker(Marker::Braille).graph_type(GraphType::Line).style(t.target()).data(&lo),
-        Dataset::default().name("τ").marker(Marker::Braille).graph_type(GraphType::Line).style(t.torque()).data(&pts),
+        Dataset::default().name("meas").marker(Marker::Braille).graph_type(GraphType::Line).style(t.dim()).data(&meas),
+        Dataset::default().name("cmd").marker(Marker::Braille).graph_type(GraphType::Line).style(t.torque()).data(&pts),
+    ];
+    let title = vec![
+        Span::styled(" τ [N·m] ", t.title()),
+        Span::styled("cmd", t.torque()),
+        Span::raw(" / "),
+        Span::styled("meas ", t.dim()),
     ];
     let chart = Chart::new(data)
         .legend_position(None)
-        .block(Block::bordered().title(Span::styled(" τ [N·m] ", t.title())))
+        .block(Block::bordered().title(ratatui::text::Line::from(title)))
         .x_axis(Axis::default().bounds(b))
         .y_axis(Axis::default().bounds([-lim * 1.1, lim * 1.1]).labels([format!("{:.1}", -lim), format!("{lim:.1}")]));
     f.render_widget(chart, area);
@@ -76,7 +94,7 @@ fn phase_portrait(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     ];
     let chart = Chart::new(data)
         .block(Block::bordered().title(Span::styled(" phase θ/θ̇ ", t.title())))
-        .x_axis(Axis::default().bounds([-PI, TAU]).labels(["-π", "0", "π", "2π"]))
+        .x_axis(Axis::default().bounds(ANGLE_AXIS).labels(ANGLE_LABELS))
         .y_axis(Axis::default().bounds([-vmax, vmax]).labels([format!("{:.0}", -vmax), format!("{vmax:.0}")]));
     f.render_widget(chart, area);
 }

@@ -1,5 +1,9 @@
 //! Live gauges: angle against the upright target, velocity against its trip, torque
 //! against the limit, energy against the goal energy.
+//!
+//! One angle convention everywhere: θ is the motor's unwrapped angle, 0 hanging down, in
+//! radians with the same quantity in degrees; the gauge fills as θ nears upright (any turn),
+//! and `top` is the signed distance to the nearest upright, `|θ| lim` the position trip.
 
 use super::theme::Theme;
 use crate::app::AppState;
@@ -17,12 +21,18 @@ pub fn render(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     let rows = Layout::vertical([Constraint::Length(1); 4]).split(inner);
     let x = &s.latest;
     let p = &s.profile;
-    let theta = wrap_pi(x.pos_rad);
+    let to_top = wrap_pi(x.pos_rad - std::f64::consts::PI);
     let items = [
         (
-            theta.abs() / std::f64::consts::PI,
-            format!("θ {:+6.3} rad ({:+4.0}°)  target ±π", x.pos_rad, theta.to_degrees()),
-            false,
+            1.0 - to_top.abs() / std::f64::consts::PI,
+            format!(
+                "θ {:+.3} rad ({:+.0}°) top {:+.0}° |θ| lim {:.1}",
+                x.pos_rad,
+                x.pos_rad.to_degrees(),
+                to_top.to_degrees(),
+                p.max_position_rad
+            ),
+            x.pos_rad.abs() > 0.9 * p.max_position_rad,
         ),
         (
             x.vel_rad_s.abs() / p.max_velocity_rad_s,
@@ -31,7 +41,7 @@ pub fn render(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         ),
         (
             x.des_torque_nm.abs() / p.torque_limit_nm,
-            format!("τ {:+5.2} / {:.2} N·m", x.des_torque_nm, p.torque_limit_nm),
+            format!("τ cmd {:+5.2} meas {:+5.2} / {:.2} N·m", x.des_torque_nm, x.torque_nm, p.torque_limit_nm),
             x.des_torque_nm.abs() >= 0.99 * p.torque_limit_nm,
         ),
         (

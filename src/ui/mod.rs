@@ -24,23 +24,28 @@ use ratatui::layout::{Constraint, Layout};
 pub fn render(f: &mut Frame, s: &AppState) {
     let t = theme::Theme::new(s.color);
     let area = f.area();
-    let [main, hints, status_row] =
-        Layout::vertical([Constraint::Min(8), Constraint::Length(1), Constraint::Length(1)]).areas(area);
+    let ban = banner(s.session_state(), s.latest.motor_enabled);
+    // the status bar first: on a tiny terminal it is what remains (the state must show)
+    let [ban_row, main, hints, status_row] = Layout::vertical([
+        Constraint::Length(u16::from(ban.is_some())),
+        Constraint::Min(0),
+        Constraint::Length(u16::from(area.height >= 3)),
+        Constraint::Length(1),
+    ])
+    .areas(area);
+    if let Some(text) = &ban {
+        overlay::banner(f, ban_row, text, &t); // full width: the whole sentence at 80 columns
+    }
+    if main.height < 6 {
+        status::render(f, status_row, s, &t);
+        return;
+    }
     let left_w = if area.width >= 110 { 34 } else { 26 };
     let [left, right] = Layout::horizontal([Constraint::Length(left_w), Constraint::Min(30)]).areas(main);
     side::render(f, left, s, &t);
-    let ban = banner(s.session_state(), s.latest.motor_enabled);
     let log_h = if main.height >= 30 { 8 } else { 4 };
-    let [ban_row, gauges_row, mid, log_row] = Layout::vertical([
-        Constraint::Length(u16::from(ban.is_some())),
-        Constraint::Length(6),
-        Constraint::Min(4),
-        Constraint::Length(log_h),
-    ])
-    .areas(right);
-    if let Some(text) = ban {
-        overlay::banner(f, ban_row, &text, &t);
-    }
+    let [gauges_row, mid, log_row] =
+        Layout::vertical([Constraint::Length(6), Constraint::Min(4), Constraint::Length(log_h)]).areas(right);
     gauges::render(f, gauges_row, s, &t);
     charts::render_mid(f, mid, s, &t);
     log::render(f, log_row, s, &t);

@@ -41,9 +41,18 @@ pub fn help(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         .iter()
         .map(|(key, what)| Line::from(vec![Span::styled(format!("{key:>12}  "), t.title()), Span::raw(what.clone())]))
         .collect();
-    let r = centered(area, 72, lines.len() as u16 + 2);
+    // every line whole: as wide as the screen allows, wrapped below it
+    let w_box = area.width.min(86);
+    let inner = usize::from(w_box.saturating_sub(2)).max(1);
+    let rows: usize = lines.iter().map(|l| l.width().div_ceil(inner).max(1)).sum();
+    let r = centered(area, w_box, rows as u16 + 2);
     f.render_widget(Clear, r);
-    f.render_widget(Paragraph::new(lines).block(Block::bordered().title(Span::styled(" Keys ", t.title()))), r);
+    f.render_widget(
+        Paragraph::new(lines)
+            .wrap(Wrap { trim: false })
+            .block(Block::bordered().title(Span::styled(" Keys ", t.title()))),
+        r,
+    );
 }
 
 /// The pre-flight checks: one line per check, failures first in the alarm colour.

@@ -2,8 +2,8 @@
 //! recording, session time) and the key-hint line.
 
 use super::theme::{Theme, state_label};
-use crate::app::AppState;
 use crate::app::keys::Binding;
+use crate::app::{AppState, Mode};
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
@@ -27,10 +27,31 @@ pub fn render(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         Some((_, size)) => format!("rec {}", human_bytes(*size)),
         None => "rec off".into(),
     };
-    let ctrl = if wide { format!(" {} ({}) ", s.loaded, x.controller) } else { format!(" {} ", x.controller) };
+    // the loaded preset always; the acting law (e.g. lqr after the hand-over) while running
+    let ctrl = if x.state.is_running() && x.controller != s.loaded {
+        format!(" {} ({}) ", s.loaded, x.controller)
+    } else {
+        format!(" {} ", s.loaded)
+    };
     let sep = || Span::styled("│", t.dim());
+    let (badge, badge_style) = match s.mode {
+        Mode::Sim => (" SIM ".to_string(), t.title()),
+        Mode::Virtual => (" VIRTUAL ".to_string(), t.title()),
+        Mode::Hardware => (format!(" HARDWARE {} ", s.profile.interface), t.alarm()),
+    };
+    // narrowest first: the state, then the badge, then the preset (a 20-column terminal still
+    // shows the state)
+    if area.width < 40 {
+        let line = Line::from(vec![
+            Span::styled(format!(" {} ", state_label(x.state)), t.state(x.state)),
+            Span::styled(badge, badge_style),
+        ]);
+        f.render_widget(Paragraph::new(line), area);
+        return;
+    }
     let line = Line::from(vec![
         Span::styled(format!(" {} ", state_label(x.state)), t.state(x.state)),
+        Span::styled(badge, badge_style),
         Span::raw(ctrl),
         sep(),
         Span::raw(format!(" {:.0}Hz j99 {:.0}µs ", st.rate_hz, st.jitter_p99_s * 1e6)),

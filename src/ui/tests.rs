@@ -61,6 +61,7 @@ macro_rules! screens {
         fn $name() {
             let s: AppState = $setup;
             insta::assert_snapshot!(concat!(stringify!($name), "_80x24"), snap(&s, 80, 24));
+            insta::assert_snapshot!(concat!(stringify!($name), "_120x40"), snap(&s, 120, 40));
             insta::assert_snapshot!(concat!(stringify!($name), "_140x45"), snap(&s, 140, 45));
         }
     )*};
@@ -108,6 +109,32 @@ fn a_failed_preflight_refuses_the_arm_key_until_overridden() {
     s.show_preflight = false;
     s.preflight.as_mut().unwrap().overridden = true;
     assert_eq!(update(&mut s, key('a')), vec![crate::app::Action::Arm], "overridden: the virtual motor arms");
+}
+
+#[test]
+fn a_tiny_terminal_still_shows_the_state() {
+    let mut s = app(Mode::Hardware);
+    feed(&mut s, SessionState::EStop(Fault::EStop), 1.0);
+    let screen = snap(&s, 20, 5);
+    assert!(screen.contains("E-STOP"), "{screen}");
+    let mut s = app(Mode::Sim);
+    feed(&mut s, SessionState::Running, 1.0);
+    assert!(snap(&s, 20, 5).contains("RUNNING"), "{}", snap(&s, 20, 5));
+}
+
+#[test]
+fn banners_and_help_lines_are_whole_at_80_and_120_columns() {
+    for w in [80, 120] {
+        let mut s = app(Mode::Sim);
+        feed(&mut s, SessionState::Fault(Fault::VelocityLimit), 3.0);
+        let screen = snap(&s, w, 24);
+        assert!(screen.contains("Press r at rest to reset."), "{w}: {screen}");
+        let mut s = app(Mode::Hardware);
+        s.help = true;
+        let screen = snap(&s, w, 24).replace(['│', '"'], " ");
+        let flat: String = screen.split_whitespace().collect::<Vec<_>>().join(" ");
+        assert!(flat.contains("(confirm on hardware)"), "{w}: {screen}");
+    }
 }
 
 #[test]

@@ -165,7 +165,7 @@ fn each_injected_fault_fails_a_named_preflight_check() {
 #[test]
 fn a_failed_preflight_refuses_the_session_and_nothing_is_armed() {
     for set in [&["virtual.drop_every=2"][..], &["sim.theta0_rad=1.0"][..], &["virtual.silence_after=5"][..]] {
-        let mut args = vec!["run", "--controller", "gravity-compensation", "--duration", "0.5"];
+        let mut args = vec!["run", "--controller", "gravity-compensation", "--duration", "0.5", "--no-record"];
         args.extend(["--set", "motor.backend=virtual"]);
         for s in set {
             args.extend(["--set", s]);
@@ -219,6 +219,7 @@ fn link_faults_during_a_virtual_session_trip_and_disable() {
     // silence after the pre-flight's reads: the session trips on missed replies
     let o = pendulum(&[
         "run",
+        "--no-record",
         "--controller",
         "energy-shaping-lqr",
         "--duration",
@@ -239,6 +240,7 @@ fn link_faults_during_a_virtual_session_trip_and_disable() {
     // an error code reported mid-session trips as a motor fault
     let o = pendulum(&[
         "run",
+        "--no-record",
         "--controller",
         "energy-shaping-lqr",
         "--duration",
@@ -291,4 +293,44 @@ fn bad_backend_and_fault_inputs_name_the_field_and_range() {
     }
     let o = pendulum(&["preflight", "--set", "motor.backend=can"]);
     assert!(o.status.code() == Some(2) && text(&o).contains("add --hardware"), "{}", text(&o));
+}
+
+#[test]
+fn a_virtual_session_is_recorded_by_default_unless_opted_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = format!("recording.directory={:?}", dir.path().join("rec").display().to_string());
+    let args =
+        ["run", "--controller", "lqr", "--duration", "0.2", "--fast", "--set", "motor.backend=virtual", "--set", &set];
+    let o = pendulum(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    let names = |d: &std::path::Path| -> Vec<String> {
+        std::fs::read_dir(d)
+            .map(|r| r.flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect())
+            .unwrap_or_default()
+    };
+    let first = names(&dir.path().join("rec"));
+    assert!(
+        first.iter().any(|n| n.ends_with("-lqr.rrd")) && first.iter().any(|n| n.ends_with("-lqr.csv")),
+        "{first:?}"
+    );
+    // the same second again: a new name, nothing overwritten
+    assert!(pendulum(&args).status.success());
+    assert_eq!(names(&dir.path().join("rec")).len(), 4, "{:?}", names(&dir.path().join("rec")));
+    let dir2 = tempfile::tempdir().unwrap();
+    let set2 = format!("recording.directory={:?}", dir2.path().join("rec").display().to_string());
+    let o = pendulum(&[
+        "run",
+        "--controller",
+        "lqr",
+        "--duration",
+        "0.2",
+        "--fast",
+        "--set",
+        "motor.backend=virtual",
+        "--set",
+        &set2,
+        "--no-record",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(names(&dir2.path().join("rec")).is_empty(), "--no-record opts out");
 }

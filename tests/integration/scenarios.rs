@@ -37,7 +37,7 @@ fn every_shipped_scenario_passes_with_junit() {
     let dir = tempfile::tempdir().unwrap();
     for f in files {
         let junit = dir.path().join("j.xml");
-        let o = script(&f, &["--junit", junit.to_str().unwrap()]);
+        let o = script(&f, &["--junit", junit.to_str().unwrap(), "--no-record"]);
         assert!(o.status.success(), "{}:\n{}", f.display(), text(&o));
         let xml = std::fs::read_to_string(&junit).unwrap();
         let sc = Scenario::load(&f).unwrap();
