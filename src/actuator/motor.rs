@@ -101,6 +101,17 @@ pub trait Motor: Send {
     fn exchange(&mut self, cmd: &MotorCommand) -> Result<MotorState, HwError>;
     /// Leave motor mode. Idempotent and safe to call from any state.
     fn disable(&mut self) -> Result<(), HwError>;
+    /// Subtract whole turns from the reported angle, so that it reads within ±π of zero
+    /// (disabled, at rest: the callers check); returns the turns removed. The physical pose
+    /// is unchanged: only the multi-turn count moves. Default: refused.
+    fn unwind(&mut self) -> Result<i64, HwError> {
+        Err(HwError::Refused("this motor cannot unwind".into()))
+    }
+    /// Set the encoder zero at the current pose and verify it (disabled, at rest). Default:
+    /// refused (a motor without an encoder to zero).
+    fn set_zero(&mut self) -> Result<(), HwError> {
+        Err(HwError::Refused("this motor has no encoder to zero".into()))
+    }
     /// The link's counters so far (a copy; cheap enough for every tick).
     fn link_stats(&self) -> LinkStats {
         LinkStats::default()

@@ -88,6 +88,10 @@ pub enum Confirm {
     Arm,
     /// Switch to this preset while running.
     Switch(String),
+    /// Take this many whole turns off the angle.
+    Unwind(i64),
+    /// Set the encoder zero here.
+    Zero,
 }
 
 /// Everything the view needs.

@@ -39,9 +39,13 @@ pub enum Binding {
     Plan,
     /// Show or hide the pre-flight checks.
     Preflight,
+    /// Subtract whole turns from the angle (disarmed, at rest; confirmed).
+    Unwind,
+    /// Set the encoder zero (disarmed, at rest; confirmed; CAN backends).
+    Zero,
 }
 
-const NAMES: [(&str, Binding, &str); 14] = [
+const NAMES: [(&str, Binding, &str); 16] = [
     ("arm", Binding::Arm, "a"),
     ("start", Binding::Start, "s"),
     ("load", Binding::Load, "enter"),
@@ -56,6 +60,8 @@ const NAMES: [(&str, Binding, &str); 14] = [
     ("quit", Binding::Quit, "q"),
     ("plan", Binding::Plan, "g"),
     ("preflight", Binding::Preflight, "f"),
+    ("unwind", Binding::Unwind, "u"),
+    ("zero", Binding::Zero, "z"),
 ];
 
 impl Binding {

@@ -51,6 +51,10 @@ pub enum Action {
     Quit,
     /// Start a planning job with this planner preset.
     Plan(String),
+    /// Take whole turns off the angle.
+    Unwind,
+    /// Set the encoder zero.
+    Zero,
 }
 
 /// Kick torque and duration (simulation).
@@ -129,6 +133,8 @@ fn on_key(s: &mut AppState, k: KeyEvent) -> Vec<Action> {
         return match (k.code, c) {
             (KeyCode::Char('y' | 'Y'), Confirm::Arm) => vec![Action::Arm],
             (KeyCode::Char('y' | 'Y'), Confirm::Switch(name)) => load(s, name),
+            (KeyCode::Char('y' | 'Y'), Confirm::Unwind(_)) => vec![Action::Unwind],
+            (KeyCode::Char('y' | 'Y'), Confirm::Zero) => vec![Action::Zero],
             _ => {
                 s.log_line("cancelled".into());
                 Vec::new()
@@ -156,6 +162,25 @@ fn on_binding(s: &mut AppState, b: Binding) -> Vec<Action> {
             s.log_line(format!("planning with '{}' …", s.planner));
             return vec![Action::Plan(s.planner.clone())];
         }
+        Binding::Unwind | Binding::Zero if s.latest.motor_enabled || state.is_running() => {
+            s.log_line(format!("{}: disarm first (the motor must be disabled)", b.name()));
+        }
+        Binding::Unwind | Binding::Zero if s.latest.vel_rad_s.abs() >= DEFAULT_REST_VELOCITY_RAD_S => {
+            s.log_line(format!(
+                "{}: wait until the pendulum is at rest (|θ̇| < {DEFAULT_REST_VELOCITY_RAD_S} rad/s)",
+                b.name()
+            ));
+        }
+        Binding::Unwind => {
+            let turns = (s.latest.pos_rad / std::f64::consts::TAU).round() as i64;
+            if turns == 0 {
+                s.log_line("unwind: nothing to unwind (θ within ±π of zero)".into());
+            } else {
+                s.confirm = Some(Confirm::Unwind(turns));
+            }
+        }
+        Binding::Zero if s.mode == Mode::Sim => s.log_line("zero: the simulated motor has no encoder to zero".into()),
+        Binding::Zero => s.confirm = Some(Confirm::Zero),
         Binding::Preflight if s.preflight.is_none() => {
             s.log_line("no pre-flight: the simulated motor has no bench to check".into())
         }
@@ -224,6 +249,9 @@ pub fn describe(e: &SessionEvent) -> String {
         EventKind::MotorDisabled => "motor disabled".into(),
         EventKind::MotorCallFailed(m) => format!("motor call failed: {m}"),
         EventKind::ThermalWarning(rms) => format!("WARNING: RMS torque {rms:.2} N·m nears the thermal limit"),
+        EventKind::Unwound(turns, from, to) => format!("unwound {turns} turn(s): θ {from:+.3} → {to:+.3} rad"),
+        EventKind::Zeroed(at) => format!("zero set (was θ {at:+.4} rad)"),
+        EventKind::TripState(pos, vel, bound) => format!("  at θ {pos:+.3} rad, θ̇ {vel:+.3} rad/s (bound {bound})"),
     };
     format!("{:7.2} s  {what}", e.time_s)
 }

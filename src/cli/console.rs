@@ -425,6 +425,8 @@ fn perform(action: Action, handle: &SessionHandle, state: &mut AppState, profile
         Action::Reset => Command::Reset,
         Action::EStop => Command::EStop,
         Action::Kick(t, d) => Command::Perturb(t, d),
+        Action::Unwind => Command::Unwind,
+        Action::Zero => Command::Zero,
         Action::Quit => return true,
         Action::Plan(preset) => {
             jobs.running = Some(console_plan::start(&tokio::runtime::Handle::current(), &preset, profile));

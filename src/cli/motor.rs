@@ -75,6 +75,9 @@ pub enum MotorAction {
     Disable(super::motor_tools::ToolArgs),
     /// Set the encoder zero at the current pose (refused while the pendulum moves) and verify it.
     Zero(super::motor_tools::ToolArgs),
+    /// Take whole turns off the angle for good: re-zero at a rest whole turns from the zero
+    /// (refused while moving or off a whole turn).
+    Unwind(super::motor_tools::ToolArgs),
     /// The link profiler: N zero-torque exchanges as fast as possible; rate, round trip, misses.
     Profile {
         /// Profile, backend flags, `--json`.
@@ -118,6 +121,7 @@ pub fn run(a: &MotorArgs) -> Result<ExitCode, CliError> {
         MotorAction::Enable { tool, hold } => return tools::enable(tool, *hold),
         MotorAction::Disable(t) => return tools::disable(t),
         MotorAction::Zero(t) => return tools::zero(t),
+        MotorAction::Unwind(t) => return tools::unwind(t),
         MotorAction::Profile { tool, exchanges } => return tools::profile(tool, *exchanges),
         MotorAction::Encode { p, v, kp, kd, tau, motor, reference } => {
             let s = spec(motor)?;

@@ -229,6 +229,26 @@ pub fn zero(a: &ToolArgs) -> Result<ExitCode, CliError> {
     }
 }
 
+/// `pendulum motor unwind`.
+pub fn unwind(a: &ToolArgs) -> Result<ExitCode, CliError> {
+    let mut t = Tool::open(a)?;
+    let who = t.who();
+    match t.motor.unwind() {
+        Ok((turns, s)) => {
+            t.say(&format!("{who}: unwound {turns} turn(s) (zero set at the rest): {}", state_line(&s)));
+            t.finish(
+                a,
+                true,
+                json!({"tool": "unwind", "motor": who, "ok": true, "turns": turns, "state": state_json(&s)}),
+            )
+        }
+        Err(e) => {
+            t.say(&format!("{who}: not unwound: {e}"));
+            t.finish(a, false, json!({"tool": "unwind", "motor": who, "ok": false, "error": e.to_string()}))
+        }
+    }
+}
+
 /// `pendulum motor profile --exchanges N`.
 pub fn profile(a: &ToolArgs, exchanges: u64) -> Result<ExitCode, CliError> {
     let mut t = Tool::open(a)?;

@@ -31,6 +31,10 @@ pub struct CanMotor<T: CanTransport> {
     motor_id: u8,
     reply_timeout: Duration,
     multiturn: MultiTurn,
+    /// Whole turns taken off the reported angle by `unwind`, rad.
+    unwound_rad: f64,
+    /// The last reported angle, rad.
+    last_pos_rad: f64,
     enabled: bool,
     stats: LinkStats,
 }
@@ -50,6 +54,8 @@ impl<T: CanTransport> CanMotor<T> {
             motor_id,
             reply_timeout,
             multiturn: MultiTurn::new(),
+            unwound_rad: 0.0,
+            last_pos_rad: 0.0,
             enabled: false,
             stats: LinkStats::default(),
         }
@@ -92,7 +98,8 @@ impl<T: CanTransport> CanMotor<T> {
     }
 
     fn state_of(&mut self, r: &MotorReply, sent: Instant) -> Result<MotorState, HwError> {
-        let pos_rad = self.multiturn.update(r.raw_pos, &self.spec);
+        let pos_rad = self.multiturn.update(r.raw_pos, &self.spec) - self.unwound_rad;
+        self.last_pos_rad = pos_rad;
         if let Some(code) = r.error_code.filter(|&c| c != 0) {
             return Err(HwError::MotorFault(code));
         }
@@ -130,7 +137,7 @@ impl<T: CanTransport> CanMotor<T> {
     }
 
     /// Set the encoder zero at the current pose and verify it (motor must be disabled).
-    pub fn set_zero(&mut self) -> Result<(), HwError> {
+    pub fn zero(&mut self) -> Result<(), HwError> {
         if self.enabled {
             return Err(HwError::Refused("refusing to zero while the motor is enabled".into()));
         }
@@ -139,6 +146,7 @@ impl<T: CanTransport> CanMotor<T> {
             let r = self.transact(&ZERO_COMMAND, self.reply_timeout)?;
             if r.pos_rad.abs() < ZERO_TOLERANCE_RAD {
                 self.multiturn.reset();
+                self.unwound_rad = 0.0;
                 return Ok(());
             }
         }
@@ -176,6 +184,20 @@ impl<T: CanTransport> Motor for CanMotor<T> {
 
     fn link_stats(&self) -> LinkStats {
         self.stats
+    }
+
+    fn unwind(&mut self) -> Result<i64, HwError> {
+        if self.enabled {
+            return Err(HwError::Refused("refusing to unwind while the motor is enabled".into()));
+        }
+        let turns = (self.last_pos_rad / std::f64::consts::TAU).round() as i64;
+        self.unwound_rad += turns as f64 * std::f64::consts::TAU;
+        self.last_pos_rad -= turns as f64 * std::f64::consts::TAU;
+        Ok(turns)
+    }
+
+    fn set_zero(&mut self) -> Result<(), HwError> {
+        self.zero()
     }
 
     fn disable(&mut self) -> Result<(), HwError> {
@@ -292,11 +314,11 @@ mod tests {
     #[test]
     fn zeroing_is_verified() {
         let (mut m, stop, h) = rig(FaultPlan::default(), MotorCommand::ZERO);
-        m.set_zero().unwrap();
+        m.zero().unwrap();
         m.enable().unwrap();
         let s = m.exchange(&MotorCommand::ZERO).unwrap();
         assert!(s.pos_rad.abs() < ZERO_TOLERANCE_RAD);
-        assert!(m.set_zero().is_err(), "no zeroing while enabled");
+        assert!(m.zero().is_err(), "no zeroing while enabled");
         stop.store(true, Ordering::Relaxed);
         h.join().unwrap();
     }

@@ -266,6 +266,19 @@ impl Motor for SimMotor {
         self.log.push(MotorEvent::Disable);
         Ok(())
     }
+
+    fn unwind(&mut self) -> Result<i64, HwError> {
+        if self.enabled {
+            return Err(HwError::Refused("refusing to unwind while the motor is enabled".into()));
+        }
+        // the simulated pendulum's angle is the reported one: the same pose, whole turns fewer
+        let turns = (self.x.theta_rad / std::f64::consts::TAU).round() as i64;
+        self.x.theta_rad -= turns as f64 * std::f64::consts::TAU;
+        for r in self.delayed.iter_mut() {
+            r.pos_rad -= turns as f64 * std::f64::consts::TAU;
+        }
+        Ok(turns)
+    }
 }
 
 #[cfg(test)]

@@ -43,6 +43,8 @@ impl Runner {
                 }
                 None => Err("the motor cannot be perturbed"),
             },
+            Command::Unwind => self.unwind(),
+            Command::Zero => self.zero(),
             Command::Quit => {
                 self.quit = true;
                 Ok(())
@@ -103,6 +105,50 @@ impl Runner {
                 Ok(())
             }
             _ => Err("disarm needs the armed, running or stopped state"),
+        }
+    }
+
+    /// Unwind and zero need the motor disabled (disarmed or latched) and the pendulum at rest.
+    fn still_and_disabled(&self) -> Result<(), &'static str> {
+        if self.motor_enabled || self.stop.is_some() || self.state.is_running() {
+            return Err("the motor is enabled (disarm first)");
+        }
+        if !(self.last.vel_rad_s.abs() < self.cfg.rest_velocity_rad_s) {
+            return Err("the pendulum is not at rest");
+        }
+        Ok(())
+    }
+
+    fn unwind(&mut self) -> Result<(), &'static str> {
+        self.still_and_disabled()?;
+        let before = self.last.pos_rad;
+        match self.motor.unwind() {
+            Ok(0) => Err("nothing to unwind (within ±π of zero)"),
+            Ok(turns) => {
+                self.last.pos_rad -= turns as f64 * std::f64::consts::TAU;
+                self.log(EventKind::Unwound(turns, before, self.last.pos_rad));
+                Ok(())
+            }
+            Err(e) => {
+                self.log(EventKind::MotorCallFailed(e.to_string()));
+                Err("the motor refused to unwind")
+            }
+        }
+    }
+
+    fn zero(&mut self) -> Result<(), &'static str> {
+        self.still_and_disabled()?;
+        let before = self.last.pos_rad;
+        match self.motor.set_zero() {
+            Ok(()) => {
+                self.last.pos_rad = 0.0;
+                self.log(EventKind::Zeroed(before));
+                Ok(())
+            }
+            Err(e) => {
+                self.log(EventKind::MotorCallFailed(e.to_string()));
+                Err("the motor refused to zero")
+            }
         }
     }
 

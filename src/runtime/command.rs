@@ -21,6 +21,12 @@ pub enum Command {
     SwitchController(Box<dyn Controller>, String),
     /// Simulated motor only: an external torque, N·m, for a duration, s.
     Perturb(f64, f64),
+    /// Disarmed (or latched) with the motor disabled and the pendulum at rest: subtract whole
+    /// turns from the reported angle (the pose is unchanged).
+    Unwind,
+    /// Disarmed (or latched) with the motor disabled and the pendulum at rest: set the
+    /// encoder zero here (CAN backends).
+    Zero,
     /// End the session: zero torque, disable, exit the thread.
     Quit,
 }
@@ -37,6 +43,8 @@ impl Command {
             Command::Reset => "reset",
             Command::SwitchController(..) => "switch_controller",
             Command::Perturb(..) => "perturb",
+            Command::Unwind => "unwind",
+            Command::Zero => "zero",
             Command::Quit => "quit",
         }
     }

@@ -238,6 +238,17 @@ impl Runner {
         };
         self.log(EventKind::Trip(fault));
         self.trip_state = Some((self.last.pos_rad, self.last.vel_rad_s));
+        let l = &self.cfg.limits;
+        let bound = match fault {
+            Fault::VelocityLimit => format!("|θ̇| ≤ {} rad/s", l.max_velocity_rad_s),
+            Fault::PositionLimit => format!("|θ| ≤ {:.4} rad", l.max_position_rad),
+            Fault::MissedReplies => format!("< {} missed replies in a row", l.max_missed_replies),
+            Fault::Overrun => format!("< {} overruns in a row", l.max_overruns),
+            Fault::Thermal => format!("RMS torque ≤ {} N·m over {} s", l.rms_torque_limit_nm, l.rms_window_s),
+            Fault::MotorError(code) => format!("error code 0 (got {code})"),
+            other => other.to_string(),
+        };
+        self.log(EventKind::TripState(self.last.pos_rad, self.last.vel_rad_s, bound));
         self.pending = MotorCommand::ZERO;
         self.disable_after_exchange = false;
         self.stop = self.motor_enabled.then(|| StopSequence::new(&self.cfg.limits, self.cfg.period_s));

@@ -118,6 +118,8 @@ pub struct LinkProfile {
 
 /// The |θ̇| above which `zero` refuses, rad/s.
 pub const ZERO_MAX_VELOCITY_RAD_S: f64 = 0.05;
+/// How far from a whole turn `unwind` may find the pendulum, rad.
+pub const UNWIND_MAX_OFFSET_RAD: f64 = 0.05;
 /// Reads (10 ms apart) that must all be at rest before `zero`.
 pub const ZERO_REST_READS: usize = 5;
 /// The spread of those reads' positions accepted, rad.
@@ -291,6 +293,37 @@ impl BringUpMotor {
             )));
         }
         Ok(after)
+    }
+
+    /// Unwind for good, from a fresh process: the driver's turn count lives only as long as
+    /// the process, so a lasting unwind is a zero set at a rest that lies whole turns from the
+    /// current zero (|θ − 2πk| ≤ 0.05 rad, k ≠ 0). Refused while moving, off a whole turn
+    /// (`zero` is the tool for that), within ±π of zero, and on the simulated motor.
+    /// Returns the turns taken off and the state after.
+    pub fn unwind(&mut self) -> Result<(i64, MotorState), HwError> {
+        let before = self.read()?;
+        let turns = (before.pos_rad / std::f64::consts::TAU).round() as i64;
+        if turns == 0 {
+            return Err(HwError::Refused(format!(
+                "nothing to unwind: θ = {:+.4} rad is within ±π of zero",
+                before.pos_rad
+            )));
+        }
+        let off = before.pos_rad - turns as f64 * std::f64::consts::TAU;
+        if off.abs() > UNWIND_MAX_OFFSET_RAD {
+            return Err(HwError::Refused(format!(
+                "θ = {:+.4} rad is {off:+.4} rad from {turns} whole turn(s) (accepted: within ±{UNWIND_MAX_OFFSET_RAD} \
+                 rad; `pendulum motor zero` sets the zero at any rest)",
+                before.pos_rad
+            )));
+        }
+        if matches!(self.link, Some(Link::Sim(..))) {
+            return Err(HwError::Refused(
+                "the simulated motor has no encoder to re-zero (its turns end with the process)".into(),
+            ));
+        }
+        let after = self.zero()?;
+        Ok((turns, after))
     }
 
     /// `n` zero-torque exchanges as fast as the link allows (enabled for the run, disabled

@@ -23,6 +23,13 @@ pub enum EventKind {
     MotorCallFailed(String),
     /// The RMS (thermal) torque estimate passed the warning share of its limit, N·m.
     ThermalWarning(f64),
+    /// Whole turns were taken off the reported angle: (turns, angle before, after), rad.
+    Unwound(i64, f64, f64),
+    /// The encoder zero was set at this reported angle, rad.
+    Zeroed(f64),
+    /// Right after a trip: the measured state then (θ rad, θ̇ rad/s) and the bound that
+    /// tripped, as text (e.g. `|θ̇| ≤ 20 rad/s`).
+    TripState(f64, f64, String),
 }
 
 /// One entry in the session event log.

@@ -35,6 +35,8 @@ pub fn help(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         (&*k(Binding::Plan), format!("plan a swing-up with '{}' in the background (offered as plan:…)", s.planner)),
         (&*k(Binding::Quit), "stop, disarm and quit".into()),
         (&*k(Binding::Preflight), "show / hide the pre-flight checks (can, virtual)".into()),
+        (&*k(Binding::Unwind), "unwind: take whole turns off θ (disarmed, at rest; confirm)".into()),
+        (&*k(Binding::Zero), "zero: set the encoder zero here (disarmed, at rest; confirm; CAN)".into()),
         (&*k(Binding::Help), "show / hide this help".into()),
     ];
     let lines: Vec<Line> = rows
@@ -106,6 +108,16 @@ pub fn confirm(f: &mut Frame, area: Rect, c: &Confirm, s: &AppState, t: &Theme) 
             s.profile.motor, s.profile.interface
         ),
         Confirm::Switch(name) => format!("Switch the running controller to '{name}' now?"),
+        Confirm::Unwind(turns) => format!(
+            "Unwind: take {turns} whole turn(s) off the angle (θ {:+.3} → {:+.3} rad)? The pendulum does not move; \
+             the change is recorded.",
+            s.latest.pos_rad,
+            s.latest.pos_rad - *turns as f64 * std::f64::consts::TAU
+        ),
+        Confirm::Zero => format!(
+            "Set the encoder zero here (θ {:+.4} rad becomes 0)? Only with the pendulum hanging still; recorded.",
+            s.latest.pos_rad
+        ),
     };
     let r = centered(area, 60, 8);
     f.render_widget(Clear, r);

@@ -21,7 +21,6 @@ fn human_bytes(b: u64) -> String {
 pub fn render(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     let x = &s.latest;
     let st = &s.stats;
-    let wide = area.width >= 100;
     let rec = match &s.recording {
         Some((file, size)) if area.width >= 120 => format!("rec {file} {}", human_bytes(*size)),
         Some((_, size)) => format!("rec {}", human_bytes(*size)),

@@ -334,3 +334,19 @@ fn a_virtual_session_is_recorded_by_default_unless_opted_out() {
     assert!(o.status.success(), "{}", text(&o));
     assert!(names(&dir2.path().join("rec")).is_empty(), "--no-record opts out");
 }
+
+#[test]
+fn motor_unwind_rezeros_at_a_whole_turn_rest_and_refuses_otherwise() {
+    // hanging still one turn out
+    let (code, j, t) = tool(&["motor", "unwind"], &["sim.theta0_rad=6.283185307179586"]);
+    assert_eq!(code, 0, "{t}");
+    assert_eq!(j["turns"], 1, "{j}");
+    assert!(j["state"]["pos_rad"].as_f64().unwrap().abs() < 0.5_f64.to_radians(), "{j}");
+    left_disabled(&j, "unwind");
+    let (code, _, t) = tool(&["motor", "unwind"], &[]);
+    assert_eq!(code, 1);
+    assert!(t.contains("nothing to unwind"), "{t}");
+    let (code, _, t) = tool(&["motor", "unwind"], &["sim.theta0_rad=6.5"]);
+    assert_eq!(code, 1, "{t}");
+    assert!(t.contains("from 1 whole turn(s)") && t.contains("`pendulum motor zero`"), "{t}");
+}

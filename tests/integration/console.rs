@@ -240,3 +240,36 @@ fn without_a_controlling_terminal_the_console_refuses() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("needs a terminal"), "{err}");
 }
+
+/// The position-limit trap, as an operator meets it: hanging still two turns out (4π, beyond
+/// the 3.5π default), the arm trips with θ, θ̇ and the bound in the log; reset, unwind (with
+/// its confirmation), and the next arm holds.
+#[test]
+fn an_operator_unwinds_a_pendulum_trapped_beyond_the_position_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let sum = dir.path().join("summary.json");
+    let cmd = format!(
+        "{} console --controller lqr --set sim.theta0_rad=12.566370614359172 --summary {}",
+        env!("CARGO_BIN_EXE_pendulum"),
+        sum.display()
+    );
+    let test = "console::an_operator_unwinds_a_pendulum_trapped_beyond_the_position_limit";
+    let Some(t) = Tmux::start(test, &cmd) else { return };
+    t.wait("the console", 20, |s| s.contains("DISARMED"));
+    t.keys(&["a"]);
+    let s = t.wait("the trip", 5, |s| s.contains("TRIP: position_limit"));
+    assert!(s.contains("at θ +12.566 rad") && s.contains("(bound |θ| ≤ 10.99"), "{s}");
+    t.wait("the stop", 5, |s| s.contains("motor disabled. Press r"));
+    t.keys(&["r"]);
+    t.wait("disarmed again", 5, |s| s.contains(" DISARMED "));
+    t.keys(&["u"]);
+    t.wait("the confirmation", 5, |s| s.contains("take 2 whole turn(s)"));
+    t.keys(&["y"]);
+    t.wait("the unwind", 5, |s| s.contains("unwound 2 turn(s)"));
+    t.keys(&["a"]);
+    t.wait("armed", 5, |s| s.contains(" ARMED "));
+    t.keys(&["q"]);
+    t.wait("exit", 10, |s| s.contains("__EXIT:"));
+    let s = summary(&sum, 5, Path::new("/dev/null"));
+    assert_eq!(s["motor_disabled"], true, "{s}");
+}

@@ -10,6 +10,7 @@ use pendulum::hardware::sim_motor::{MotorEvent, SimMotor};
 use pendulum::plant::State;
 use pendulum::runtime::{Clock, Command, EStopLatch, ScriptedClock, SessionBuilder, SessionConfig};
 use pendulum::telemetry::{EventKind, Fault, SessionReport, SessionState, Telemetry};
+use std::f64::consts::PI;
 use std::io::{BufRead, BufReader};
 use std::process::{Command as Proc, Stdio};
 
@@ -598,4 +599,63 @@ fn perturb_needs_the_simulated_motors_handle() {
 
 fn accepted_in(r: &SessionReport, name: &str) -> bool {
     r.events.iter().any(|e| matches!(e.kind, EventKind::Accepted(n) if n == name))
+}
+
+/// The position-limit trap: a pendulum hanging still two turns out (4π, beyond the 3.5π
+/// default limit) trips on every arm; an unwind while disarmed takes the turns off (the pose
+/// is unchanged), after which arming works. Unwinding is refused while the motor is enabled.
+#[test]
+fn unwind_frees_a_pendulum_resting_beyond_the_position_limit() {
+    let p = profile(&[]);
+    let x0 = State::new(4.0 * PI, 0.0);
+    let trapped = run(&p, x0, Box::new(ZeroTorque), FaultPlan::default(), None, basic(20));
+    assert_eq!(trapped.report.fault, Some(Fault::PositionLimit), "4π is beyond max_position_rad");
+    let schedule =
+        vec![(2, Command::Unwind), (5, Command::Arm), (6, Command::Unwind), (10, Command::Disarm), (12, Command::Quit)];
+    let r = run(&p, x0, Box::new(ZeroTorque), FaultPlan::default(), None, schedule);
+    assert_eq!(r.report.fault, None, "{:?}", r.report.events);
+    let unwound: Vec<_> = r
+        .report
+        .events
+        .iter()
+        .filter_map(|e| match &e.kind {
+            EventKind::Unwound(turns, from, to) => Some((*turns, *from, *to)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(unwound.len(), 1, "{:?}", r.report.events);
+    let (turns, from, to) = unwound[0];
+    assert_eq!(turns, 2);
+    assert!((from - 4.0 * PI).abs() < 1e-9 && to.abs() < 1e-9, "{from} → {to}");
+    assert!(accepted(&r, "arm"), "arming works after the unwind");
+    assert!(refused(&r, "unwind"), "the second unwind (motor enabled) is refused");
+    let last = r.samples.last().unwrap();
+    assert!(last.pos_rad.abs() < 1e-6, "the reported angle stays unwound: {}", last.pos_rad);
+}
+
+#[test]
+fn unwind_and_zero_are_refused_while_the_pendulum_moves() {
+    let p = profile(&[]);
+    let r = run(
+        &p,
+        State::new(4.0 * PI, 1.0),
+        Box::new(ZeroTorque),
+        FaultPlan::default(),
+        None,
+        vec![(2, Command::Unwind), (3, Command::Zero), (6, Command::Quit)],
+    );
+    assert!(refused(&r, "unwind") && refused(&r, "zero"), "{:?}", r.report.events);
+    assert!(
+        r.report.events.iter().any(|e| matches!(e.kind, EventKind::Refused("unwind", "the pendulum is not at rest")))
+    );
+    // the simulated motor has no encoder to zero
+    let r = run(
+        &p,
+        State::new(0.0, 0.0),
+        Box::new(ZeroTorque),
+        FaultPlan::default(),
+        None,
+        vec![(2, Command::Zero), (4, Command::Quit)],
+    );
+    assert!(refused(&r, "zero"));
 }
