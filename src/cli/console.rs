@@ -101,8 +101,14 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
         .output("--summary", a.summary.as_deref())
         .record(&a.rec)
         .check()?;
-    let profile = a.profile.load()?;
+    let mut profile = a.profile.load()?;
     let mode = mode_of(&profile, a.hardware, a.sim)?;
+    // A dry run should not teach that a balanced pendulum stays up unpowered: the simulated
+    // motor gets sensor noise and a small disturbance unless the profile sets `sim.noise_*`.
+    let default_noise = mode == Mode::Sim && profile.sim.noise.is_none();
+    if default_noise {
+        profile.sim.noise = Some(crate::config::SimNoise::CONSOLE_DEFAULT);
+    }
     let keys = match &a.keys {
         Some(p) => KeyMap::load(p).map_err(CliError::Input)?,
         None => KeyMap::default(),
@@ -163,6 +169,14 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     state.keys = keys;
     state.color = std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
     state.planner = a.planner.clone();
+    if default_noise {
+        let n = crate::config::SimNoise::CONSOLE_DEFAULT;
+        state.log_line(format!(
+            "sim: sensor noise σ {} rad, {} rad/s and a {} N·m disturbance (console default; set sim.noise_pos_rad, \
+             sim.noise_vel_rad_s, sim.disturbance_nm to change, 0 for none)",
+            n.pos_rad, n.vel_rad_s, n.disturbance_nm
+        ));
+    }
     state.show_preflight = preflight.is_some();
     if let Some(p) = &preflight {
         state.log_line(match (p.pass, p.overridden) {

@@ -16,7 +16,7 @@ pub use error::ConfigError;
 pub use overrides::Override;
 pub use profile::{
     BUILTIN_SIM_PROFILE, ConsoleConfig, LoopConfig, MotorBackend, MotorConfig, Profile, RecordingConfig, SafetyLimits,
-    SimMotorConfig,
+    SimMotorConfig, SimNoise,
 };
 pub use source::SourceText;
 pub use virtual_section::VirtualConfig;

@@ -117,6 +117,31 @@ pub struct SimMotorConfig {
     pub reply_delay_ticks: u32,
     /// Initial state of the simulated pendulum.
     pub x0: State,
+    /// Sensor noise and disturbance (`None`: not set in the profile; the console's dry runs
+    /// then use [`SimNoise::CONSOLE_DEFAULT`], everything else none).
+    pub noise: Option<SimNoise>,
+}
+
+/// The simulated motor's imperfections: Gaussian noise on the replied angle and velocity and a
+/// random external torque held for each period (seeded: reproducible).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SimNoise {
+    /// σ of the angle noise, rad.
+    pub pos_rad: f64,
+    /// σ of the velocity noise, rad/s.
+    pub vel_rad_s: f64,
+    /// σ of the disturbance torque, N·m.
+    pub disturbance_nm: f64,
+    /// Seed of the stream.
+    pub seed: u32,
+}
+
+impl SimNoise {
+    /// What the console's dry runs add unless the profile says otherwise: 0.5 mrad of angle
+    /// noise, 5 mrad/s of velocity noise (below the AK80-6's 11 mrad/s velocity step, so the
+    /// rest checks of reset, unwind and zero still pass at rest) and 0.02 N·m of disturbance —
+    /// enough that an unpowered pendulum balanced at the top falls, as a real one does.
+    pub const CONSOLE_DEFAULT: SimNoise = SimNoise { pos_rad: 0.0005, vel_rad_s: 0.005, disturbance_nm: 0.02, seed: 0 };
 }
 
 /// `[console]`.
@@ -540,5 +565,25 @@ fn validate_sim(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<SimMotorConfig, Confi
             state("theta0_rad", &s.theta0_rad, 100.0, "rad")?,
             state("omega0_rad_s", &s.omega0_rad_s, 100.0, "rad/s")?,
         ),
+        noise: if s.noise_pos_rad.is_none()
+            && s.noise_vel_rad_s.is_none()
+            && s.disturbance_nm.is_none()
+            && s.seed.is_none()
+        {
+            None
+        } else {
+            let sigma = |field: &str, f: &Option<Field<f64>>, hi: f64, unit: &str| {
+                f.as_ref().map_or(Ok(0.0), |f| {
+                    number(ctx, &format!("sim.{field}"), f, Bound::Closed(0.0), Bound::Closed(hi), unit)
+                })
+            };
+            Some(SimNoise {
+                pos_rad: sigma("noise_pos_rad", &s.noise_pos_rad, 0.1, "rad")?,
+                vel_rad_s: sigma("noise_vel_rad_s", &s.noise_vel_rad_s, 1.0, "rad/s")?,
+                disturbance_nm: sigma("disturbance_nm", &s.disturbance_nm, 1.0, "N·m")?,
+                seed: s.seed.as_ref().map_or(Ok(0), |f| integer(ctx, "sim.seed", f, 0, i64::from(u32::MAX), ""))?
+                    as u32,
+            })
+        },
     })
 }

@@ -114,6 +114,14 @@ raw_section!(
         theta0_rad: f64,
         /// initial velocity, rad/s
         omega0_rad_s: f64,
+        /// standard deviation of the angle noise in replies, rad
+        noise_pos_rad: f64,
+        /// standard deviation of the velocity noise in replies, rad/s
+        noise_vel_rad_s: f64,
+        /// standard deviation of a random external torque, held for each period, N·m
+        disturbance_nm: f64,
+        /// seed of the noise and disturbance stream
+        seed: i64,
     }
 );
 

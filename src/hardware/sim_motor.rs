@@ -114,6 +114,8 @@ pub struct SimMotor {
     kick: Kick,
     faults: FaultPlan,
     log: MotorLog,
+    noise: Option<(crate::config::SimNoise, crate::rng::Mt19937)>,
+    disturbance_nm: f64,
 }
 
 /// An external torque for a number of periods.
@@ -164,7 +166,15 @@ impl SimMotor {
             kick: Kick::default(),
             faults: FaultPlan::default(),
             log: MotorLog::default(),
+            noise: s.noise.map(|n| (n, crate::rng::Mt19937::new(n.seed))),
+            disturbance_nm: 0.0,
         })
+    }
+
+    /// Add sensor noise and a random disturbance (replaces the profile's).
+    pub fn with_noise(mut self, noise: crate::config::SimNoise) -> Self {
+        self.noise = Some((noise, crate::rng::Mt19937::new(noise.seed)));
+        self
     }
     /// Start at `x0` instead of the profile's.
     pub fn with_state(mut self, x0: State) -> Self {
@@ -194,10 +204,14 @@ impl SimMotor {
         self.enabled.then_some(&self.cmd)
     }
 
-    /// What the host reads for the current state (quantised when configured).
-    fn reply_now(&self) -> MotorState {
+    /// What the host reads for the current state (noisy and quantised when configured).
+    fn reply_now(&mut self) -> MotorState {
         let t = self.firmware.torque_nm(self.active(), self.x.theta_rad, self.x.omega_rad_s);
         let (mut p, mut v, mut t) = (self.x.theta_rad, self.x.omega_rad_s, t);
+        if let Some((n, rng)) = &mut self.noise {
+            p += n.pos_rad * rng.randn();
+            v += n.vel_rad_s * rng.randn();
+        }
         if self.quantize {
             let (qp, qv, qt) = quantize_reply(p, v, t, self.spec);
             // The 16-bit position wraps; keep the multi-turn angle as the host unwraps it.
@@ -221,7 +235,10 @@ impl SimMotor {
         if let Some((torque_nm, duration_s)) = self.kicks.take() {
             self.kick = Kick { torque_nm, ticks_left: (duration_s / self.period_s).round() as u64 };
         }
-        let ext = if self.kick.ticks_left > 0 { self.kick.torque_nm } else { 0.0 };
+        if let Some((n, rng)) = &mut self.noise {
+            self.disturbance_nm = n.disturbance_nm * rng.randn();
+        }
+        let ext = self.disturbance_nm + if self.kick.ticks_left > 0 { self.kick.torque_nm } else { 0.0 };
         self.kick.ticks_left = self.kick.ticks_left.saturating_sub(1);
         let a = self.firmware.advance(&self.x, self.active(), 0.0, ext, self.period_s, self.substeps);
         self.x = a.x;

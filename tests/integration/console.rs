@@ -249,7 +249,7 @@ fn an_operator_unwinds_a_pendulum_trapped_beyond_the_position_limit() {
     let dir = tempfile::tempdir().unwrap();
     let sum = dir.path().join("summary.json");
     let cmd = format!(
-        "{} console --controller lqr --set sim.theta0_rad=12.566370614359172 --summary {}",
+        "{} console --controller lqr --set sim.theta0_rad=12.566370614359172 --set sim.disturbance_nm=0 --summary {}",
         env!("CARGO_BIN_EXE_pendulum"),
         sum.display()
     );

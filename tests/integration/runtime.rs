@@ -659,3 +659,22 @@ fn unwind_and_zero_are_refused_while_the_pendulum_moves() {
     );
     assert!(refused(&r, "zero"));
 }
+
+/// The simulated motor's sensor noise and disturbance: reproducible from the seed, and enough
+/// that an unpowered pendulum released at the top falls (without them it would balance there).
+#[test]
+fn simulated_noise_is_seeded_and_a_balanced_unpowered_pendulum_falls() {
+    let quiet = profile(&[]);
+    let noisy =
+        profile(&["sim.noise_pos_rad=0.001", "sim.noise_vel_rad_s=0.02", "sim.disturbance_nm=0.02", "sim.seed=7"]);
+    let top = State::new(PI, 0.0);
+    let schedule = || vec![(3000, Command::Quit)];
+    let still = run(&quiet, top, Box::new(ZeroTorque), FaultPlan::default(), None, schedule());
+    assert!((still.samples.last().unwrap().pos_rad - PI).abs() < 1e-9, "noiseless: stays balanced");
+    let a = run(&noisy, top, Box::new(ZeroTorque), FaultPlan::default(), None, schedule());
+    let b = run(&noisy, top, Box::new(ZeroTorque), FaultPlan::default(), None, schedule());
+    assert_eq!(a.samples.last().unwrap().pos_rad, b.samples.last().unwrap().pos_rad, "same seed, same run");
+    assert!(a.samples.iter().any(|s| (s.pos_rad - PI).abs() > 1.0), "the disturbance tips it over");
+    let bad = Profile::builtin_sim(&["sim.noise_pos_rad=-1".parse().unwrap()]).unwrap_err().to_string();
+    assert!(bad.contains("'sim.noise_pos_rad' = -1"), "{bad}");
+}
