@@ -121,6 +121,10 @@ pub struct AppState {
     pub phase: VecDeque<(f64, f64)>,
     /// Event log, newest last.
     pub log: VecDeque<String>,
+    /// Lines scrolled back from the newest (0: follow the newest).
+    pub log_scroll: usize,
+    /// The session's whole log (refusals, hand-overs, kicks, trips), for the summary.
+    pub history: Vec<String>,
     /// Pending confirmation.
     pub confirm: Option<Confirm>,
     /// Help overlay shown.
@@ -163,8 +167,10 @@ impl PreflightView {
 
 /// Seconds of history in the charts.
 pub const HISTORY_S: f64 = 10.0;
-/// Event log length.
+/// Event log length on screen.
 pub const LOG_LINES: usize = 200;
+/// Log lines kept for the summary.
+pub const HISTORY_LINES: usize = 10_000;
 
 impl AppState {
     /// A fresh console state.
@@ -183,6 +189,8 @@ impl AppState {
             torque_measured: Series::new(HISTORY_S, 2048),
             phase: VecDeque::with_capacity(512),
             log: VecDeque::with_capacity(LOG_LINES),
+            log_scroll: 0,
+            history: Vec::new(),
             confirm: None,
             help: false,
             recording: None,
@@ -196,10 +204,14 @@ impl AppState {
         }
     }
 
-    /// Append a log line (bounded).
+    /// Append a log line (the screen's is bounded; the summary's history up to
+    /// [`HISTORY_LINES`]).
     pub fn log_line(&mut self, line: String) {
         if self.log.len() == LOG_LINES {
             self.log.pop_front();
+        }
+        if self.history.len() < HISTORY_LINES {
+            self.history.push(line.clone());
         }
         self.log.push_back(line);
     }

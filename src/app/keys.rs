@@ -43,9 +43,13 @@ pub enum Binding {
     Unwind,
     /// Set the encoder zero (disarmed, at rest; confirmed; CAN backends).
     Zero,
+    /// Scroll the event log back.
+    LogUp,
+    /// Scroll the event log forward (to the newest).
+    LogDown,
 }
 
-const NAMES: [(&str, Binding, &str); 16] = [
+const NAMES: [(&str, Binding, &str); 18] = [
     ("arm", Binding::Arm, "a"),
     ("start", Binding::Start, "s"),
     ("load", Binding::Load, "enter"),
@@ -62,6 +66,8 @@ const NAMES: [(&str, Binding, &str); 16] = [
     ("preflight", Binding::Preflight, "f"),
     ("unwind", Binding::Unwind, "u"),
     ("zero", Binding::Zero, "z"),
+    ("log_up", Binding::LogUp, "pageup"),
+    ("log_down", Binding::LogDown, "pagedown"),
 ];
 
 impl Binding {
@@ -99,6 +105,8 @@ pub fn parse_key(s: &str) -> Option<KeyCode> {
         "right" => KeyCode::Right,
         "tab" => KeyCode::Tab,
         "backspace" => KeyCode::Backspace,
+        "pageup" => KeyCode::PageUp,
+        "pagedown" => KeyCode::PageDown,
         "space" | "esc" | "escape" => return None,
         f if f.starts_with('f') && f.len() > 1 => KeyCode::F(f[1..].parse().ok().filter(|n| (1..=12).contains(n))?),
         _ => {
@@ -120,6 +128,8 @@ pub fn key_label(code: KeyCode) -> String {
         KeyCode::Down => "↓".into(),
         KeyCode::Char(c) => c.to_string(),
         KeyCode::F(n) => format!("F{n}"),
+        KeyCode::PageUp => "PgUp".into(),
+        KeyCode::PageDown => "PgDn".into(),
         other => format!("{other:?}"),
     }
 }

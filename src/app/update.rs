@@ -105,6 +105,9 @@ pub fn update(s: &mut AppState, ev: AppEvent) -> Vec<Action> {
 }
 
 fn on_tick(s: &mut AppState, t: Telemetry, stats: LoopStats) {
+    if t.state.is_running() && s.latest.state.is_running() && t.controller != s.latest.controller {
+        s.log_line(format!("{:7.2} s  hand-over {} → {}", t.time_s, s.latest.controller, t.controller));
+    }
     s.latest = t;
     s.stats = stats;
     s.angle.push(t.time_s, t.pos_rad);
@@ -156,6 +159,8 @@ fn on_binding(s: &mut AppState, b: Binding) -> Vec<Action> {
         Binding::Up => s.selected = s.selected.saturating_sub(1),
         Binding::Down => s.selected = (s.selected + 1).min(s.presets.len().saturating_sub(1)),
         Binding::Help => s.help = !s.help,
+        Binding::LogUp => s.log_scroll = (s.log_scroll + 3).min(s.log.len().saturating_sub(1)),
+        Binding::LogDown => s.log_scroll = s.log_scroll.saturating_sub(3),
         Binding::Plan if s.planning.is_some() => s.log_line("a plan is already running".into()),
         Binding::Plan => {
             s.planning = Some((s.planner.clone(), 0, f64::NAN));
@@ -224,8 +229,11 @@ fn on_binding(s: &mut AppState, b: Binding) -> Vec<Action> {
         Binding::KickPlus | Binding::KickMinus if s.mode != Mode::Sim => {
             s.log_line("kicks exist only in simulation".into());
         }
-        Binding::KickPlus => return vec![Action::Kick(KICK.0, KICK.1)],
-        Binding::KickMinus => return vec![Action::Kick(-KICK.0, KICK.1)],
+        Binding::KickPlus | Binding::KickMinus => {
+            let torque_nm = if b == Binding::KickPlus { KICK.0 } else { -KICK.0 };
+            s.log_line(format!("{:7.2} s  kick {torque_nm:+.2} N·m for {} s", s.latest.time_s, KICK.1));
+            return vec![Action::Kick(torque_nm, KICK.1)];
+        }
         Binding::Quit => {
             s.quitting = true;
             return match state {

@@ -199,6 +199,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
             "overridden": p.overridden,
         })),
         "software": format!("{} ({})", env!("CARGO_PKG_VERSION"), env!("PENDULUM_GIT_COMMIT")),
+        "log": state.history,
     });
     finish(handle, exit, a, recorder, extra, opened.emulator)
 }

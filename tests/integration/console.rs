@@ -273,3 +273,29 @@ fn an_operator_unwinds_a_pendulum_trapped_beyond_the_position_limit() {
     let s = summary(&sum, 5, Path::new("/dev/null"));
     assert_eq!(s["motor_disabled"], true, "{s}");
 }
+
+/// The event log as an operator reads it: the hand-over from energy shaping to LQR and a kick
+/// with its size appear with their times, PgUp scrolls back, and the whole log is copied into
+/// the summary.
+#[test]
+fn the_event_log_shows_hand_overs_and_kicks_scrolls_and_lands_in_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let sum = dir.path().join("summary.json");
+    let cmd = format!("{} console --controller energy-shaping-lqr --summary {}", env!("CARGO_BIN_EXE_pendulum"), sum.display());
+    let test = "console::the_event_log_shows_hand_overs_and_kicks_scrolls_and_lands_in_the_summary";
+    let Some(t) = Tmux::start(test, &cmd) else { return };
+    t.wait("the console", 20, |s| s.contains("DISARMED"));
+    t.keys(&["a", "s"]);
+    t.wait("the hand-over", 20, |s| s.contains("hand-over energy_shaping → lqr"));
+    t.keys(&["p"]);
+    t.wait("the kick", 5, |s| s.contains("kick +0.80 N·m for 0.15 s"));
+    t.keys(&["PageUp"]);
+    t.wait("scrolled back", 5, |s| s.contains("Events (−3 lines"));
+    t.keys(&["PageDown", "q"]);
+    t.wait("exit", 10, |s| s.contains("__EXIT:"));
+    let s = summary(&sum, 5, Path::new("/dev/null"));
+    let log: Vec<String> = s["log"].as_array().unwrap().iter().map(|l| l.as_str().unwrap().to_string()).collect();
+    assert!(log.iter().any(|l| l.contains("hand-over energy_shaping → lqr")), "{log:?}");
+    assert!(log.iter().any(|l| l.contains("kick +0.80 N·m")), "{log:?}");
+    assert!(log.iter().any(|l| l.contains("arm")), "{log:?}");
+}
