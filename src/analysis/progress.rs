@@ -1,4 +1,4 @@
-//! Progress of the benchmark's runs: a counter the worker threads bump, drawn as a bar on
+//! Progress of the benchmark's runs (and of a paced `run`'s ticks): a counter the worker threads bump, drawn as a bar on
 //! stderr by `indicatif` (hidden when stderr is not a terminal, rate-limited, cleared when
 //! done so it never stays in the scrollback between the table's rows).
 
@@ -29,6 +29,10 @@ impl Progress {
     #[inline]
     pub fn tick(&self) {
         self.bar.inc(1);
+    }
+    /// Set the count (a session's tick).
+    pub fn set(&self, done: usize) {
+        self.bar.set_position(done as u64);
     }
     /// Expect `n` more runs.
     pub fn add_total(&self, n: usize) {

@@ -117,6 +117,20 @@ pub struct AppState {
     pub torque: Series,
     /// Torque history (measured, the motor's reply), N·m.
     pub torque_measured: Series,
+    /// Velocity history, rad/s.
+    pub velocity: Series,
+    /// Energy history, J.
+    pub energy: Series,
+    /// Tracking error θ − θ_des history (0 when the law sets no position), rad.
+    pub tracking: Series,
+    /// Loop timing history: start lateness, µs.
+    pub timing: Series,
+    /// What the upper chart shows.
+    pub channel: Channel,
+    /// The charts' time window, s.
+    pub window_s: f64,
+    /// The charts are frozen (the gauges stay live).
+    pub paused: bool,
     /// Phase portrait (θ wrapped, θ̇) of the last seconds.
     pub phase: VecDeque<(f64, f64)>,
     /// Event log, newest last.
@@ -165,8 +179,48 @@ impl PreflightView {
     }
 }
 
-/// Seconds of history in the charts.
-pub const HISTORY_S: f64 = 10.0;
+/// Seconds of history kept for the charts (the longest window).
+pub const HISTORY_S: f64 = 30.0;
+/// The charts' time windows, s (the window key cycles them).
+pub const WINDOWS_S: [f64; 3] = [5.0, 10.0, 30.0];
+
+/// The signal of the upper chart (the lower one is the torque, commanded and measured).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Channel {
+    /// θ mod 2π, rad.
+    Angle,
+    /// θ̇, rad/s.
+    Velocity,
+    /// Total energy, J, against the goal's.
+    Energy,
+    /// θ − θ_des of a law that sets a position, rad.
+    Tracking,
+    /// The loop's start lateness, µs.
+    Timing,
+}
+
+impl Channel {
+    /// The next channel (the channel key cycles them).
+    pub fn next(self) -> Self {
+        match self {
+            Channel::Angle => Channel::Velocity,
+            Channel::Velocity => Channel::Energy,
+            Channel::Energy => Channel::Tracking,
+            Channel::Tracking => Channel::Timing,
+            Channel::Timing => Channel::Angle,
+        }
+    }
+    /// The chart's title.
+    pub fn title(self) -> &'static str {
+        match self {
+            Channel::Angle => "θ mod 2π [rad]",
+            Channel::Velocity => "θ̇ [rad/s]",
+            Channel::Energy => "E [J]",
+            Channel::Tracking => "θ − θ_des [rad]",
+            Channel::Timing => "loop lateness [µs]",
+        }
+    }
+}
 /// Event log length on screen.
 pub const LOG_LINES: usize = 200;
 /// Log lines kept for the summary.
@@ -187,6 +241,13 @@ impl AppState {
             angle: Series::new(HISTORY_S, 2048),
             torque: Series::new(HISTORY_S, 2048),
             torque_measured: Series::new(HISTORY_S, 2048),
+            velocity: Series::new(HISTORY_S, 2048),
+            energy: Series::new(HISTORY_S, 2048),
+            tracking: Series::new(HISTORY_S, 2048),
+            timing: Series::new(HISTORY_S, 2048),
+            channel: Channel::Angle,
+            window_s: 10.0,
+            paused: false,
             phase: VecDeque::with_capacity(512),
             log: VecDeque::with_capacity(LOG_LINES),
             log_scroll: 0,

@@ -33,6 +33,27 @@ impl Series {
         self.points.iter().copied().collect()
     }
 
+    /// The points of the last `window_s` (at most the series' own window), oldest first.
+    pub fn points_within(&self, window_s: f64) -> Vec<(f64, f64)> {
+        let [start, _] = self.bounds_within(window_s);
+        self.points.iter().copied().filter(|(t, _)| *t >= start).collect()
+    }
+
+    /// [t_start, t_end] of the last `window_s` (at most the series' own window).
+    pub fn bounds_within(&self, window_s: f64) -> [f64; 2] {
+        let w = window_s.min(self.window_s);
+        let end = self.points.back().map_or(w, |p| p.0.max(w));
+        [end - w, end]
+    }
+
+    /// The (min, max) of the values in the last `window_s`, if any.
+    pub fn range_within(&self, window_s: f64) -> Option<(f64, f64)> {
+        let pts = self.points_within(window_s);
+        let lo = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+        let hi = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+    }
+
     /// [t_start, t_end] of the window ending at the newest point.
     pub fn bounds(&self) -> [f64; 2] {
         let end = self.points.back().map_or(self.window_s, |p| p.0.max(self.window_s));

@@ -47,9 +47,15 @@ pub enum Binding {
     LogUp,
     /// Scroll the event log forward (to the newest).
     LogDown,
+    /// Cycle the upper chart's signal.
+    Channel,
+    /// Cycle the charts' time window.
+    Window,
+    /// Freeze or resume the charts.
+    Pause,
 }
 
-const NAMES: [(&str, Binding, &str); 18] = [
+const NAMES: [(&str, Binding, &str); 21] = [
     ("arm", Binding::Arm, "a"),
     ("start", Binding::Start, "s"),
     ("load", Binding::Load, "enter"),
@@ -68,6 +74,9 @@ const NAMES: [(&str, Binding, &str); 18] = [
     ("zero", Binding::Zero, "z"),
     ("log_up", Binding::LogUp, "pageup"),
     ("log_down", Binding::LogDown, "pagedown"),
+    ("channel", Binding::Channel, "c"),
+    ("window", Binding::Window, "w"),
+    ("pause", Binding::Pause, "."),
 ];
 
 impl Binding {

@@ -9,5 +9,5 @@ pub mod history;
 pub mod keys;
 pub mod update;
 
-pub use app_state::{AppState, Confirm, Mode, PreflightView, PresetEntry, ProfileSummary};
+pub use app_state::{AppState, Channel, Confirm, Mode, PreflightView, PresetEntry, ProfileSummary, WINDOWS_S};
 pub use update::{Action, AppEvent, update};

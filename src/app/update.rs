@@ -110,9 +110,17 @@ fn on_tick(s: &mut AppState, t: Telemetry, stats: LoopStats) {
     }
     s.latest = t;
     s.stats = stats;
+    if s.paused {
+        return; // the gauges read `latest`; the charts and the phase portrait stay as they were
+    }
     s.angle.push(t.time_s, t.pos_rad);
     s.torque.push(t.time_s, t.des_torque_nm);
     s.torque_measured.push(t.time_s, t.torque_nm);
+    s.velocity.push(t.time_s, t.vel_rad_s);
+    s.energy.push(t.time_s, t.energy_j);
+    s.tracking
+        .push(t.time_s, if t.kp > 0.0 || t.des_pos_rad != 0.0 { wrap_pi(t.pos_rad - t.des_pos_rad) } else { 0.0 });
+    s.timing.push(t.time_s, t.period_error_s * 1e6);
     if s.phase.len() == 300 {
         s.phase.pop_front();
     }
@@ -159,6 +167,12 @@ fn on_binding(s: &mut AppState, b: Binding) -> Vec<Action> {
         Binding::Up => s.selected = s.selected.saturating_sub(1),
         Binding::Down => s.selected = (s.selected + 1).min(s.presets.len().saturating_sub(1)),
         Binding::Help => s.help = !s.help,
+        Binding::Channel => s.channel = s.channel.next(),
+        Binding::Window => {
+            let i = super::app_state::WINDOWS_S.iter().position(|w| *w == s.window_s).unwrap_or(0);
+            s.window_s = super::app_state::WINDOWS_S[(i + 1) % super::app_state::WINDOWS_S.len()];
+        }
+        Binding::Pause => s.paused = !s.paused,
         Binding::LogUp => s.log_scroll = (s.log_scroll + 3).min(s.log.len().saturating_sub(1)),
         Binding::LogDown => s.log_scroll = s.log_scroll.saturating_sub(3),
         Binding::Plan if s.planning.is_some() => s.log_line("a plan is already running".into()),

@@ -154,7 +154,13 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
         ),
     );
     let _ = std::io::stdout().flush();
-    supervise(&handle, &signal);
+    // a paced run is silent for its whole duration otherwise: a bar on stderr (hidden when
+    // stderr is not a terminal, cleared at the end)
+    let progress = (!a.fast).then(|| crate::analysis::progress::Progress::shown("session ticks", n as usize + 4));
+    supervise(&handle, &signal, progress.as_ref());
+    if let Some(p) = &progress {
+        p.finish();
+    }
     let report = handle.join().map_err(CliError::failed)?;
     let recorded = recording.finish(&report).map_err(CliError::Failed)?;
     let emulator = opened.emulator.and_then(session::emulator_end);
@@ -178,7 +184,7 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
 }
 
 /// Poll signals and the session; quit once a tripped session has disabled the motor.
-fn supervise(handle: &SessionHandle, signal: &AtomicUsize) {
+fn supervise(handle: &SessionHandle, signal: &AtomicUsize, progress: Option<&crate::analysis::progress::Progress>) {
     let latch: EStopLatch = handle.estop_latch();
     let mut signalled = false;
     let mut quit_sent = false;
@@ -193,6 +199,9 @@ fn supervise(handle: &SessionHandle, signal: &AtomicUsize) {
             signalled = true;
         }
         let t = handle.latest();
+        if let Some(p) = progress {
+            p.set(t.tick as usize);
+        }
         if !quit_sent && t.state.fault().is_some() && !t.motor_enabled {
             let _ = handle.send(Command::Quit);
             quit_sent = true;

@@ -3,7 +3,7 @@
 
 use super::pendulum;
 use super::theme::Theme;
-use crate::app::AppState;
+use crate::app::{AppState, Channel};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::symbols::Marker;
@@ -43,8 +43,43 @@ fn angle_labels(area: Rect) -> Vec<&'static str> {
 }
 
 fn angle_chart(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
-    let pts: Vec<(f64, f64)> = s.angle.points().into_iter().map(|(x, y)| (x, chart_angle(y))).collect();
-    let b = s.angle.bounds();
+    let w = s.window_s;
+    let title = format!(" {} {}s{} ", s.channel.title(), w, if s.paused { " PAUSED" } else { "" });
+    let block = Block::bordered().title(Span::styled(title, t.title()));
+    if s.channel != Channel::Angle {
+        let (series, style) = match s.channel {
+            Channel::Velocity => (&s.velocity, t.angle()),
+            Channel::Energy => (&s.energy, t.angle()),
+            Channel::Tracking => (&s.tracking, t.angle()),
+            _ => (&s.timing, t.dim()),
+        };
+        let pts = series.points_within(w);
+        let b = series.bounds_within(w);
+        let (lo, hi) = series.range_within(w).unwrap_or((-1.0, 1.0));
+        let (lo, hi) = if s.channel == Channel::Energy {
+            (lo.min(0.0), hi.max(s.profile.goal_energy_j * 1.1))
+        } else {
+            let m = lo.abs().max(hi.abs()).max(1e-3) * 1.1;
+            (-m, m)
+        };
+        let goal = [(b[0], s.profile.goal_energy_j), (b[1], s.profile.goal_energy_j)];
+        let mut data =
+            vec![Dataset::default().marker(Marker::Braille).graph_type(GraphType::Line).style(style).data(&pts)];
+        if s.channel == Channel::Energy {
+            data.push(
+                Dataset::default().marker(Marker::Braille).graph_type(GraphType::Line).style(t.target()).data(&goal),
+            );
+        }
+        let chart = Chart::new(data)
+            .legend_position(None)
+            .block(block)
+            .x_axis(Axis::default().bounds(b))
+            .y_axis(Axis::default().bounds([lo, hi]).labels([format!("{lo:.2}"), format!("{hi:.2}")]));
+        f.render_widget(chart, area);
+        return;
+    }
+    let pts: Vec<(f64, f64)> = s.angle.points_within(w).into_iter().map(|(x, y)| (x, chart_angle(y))).collect();
+    let b = s.angle.bounds_within(w);
     let target = [(b[0], PI), (b[1], PI)];
     let data = vec![
         Dataset::default().marker(Marker::Braille).graph_type(GraphType::Line).style(t.target()).data(&target),
@@ -52,16 +87,16 @@ fn angle_chart(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     ];
     let chart = Chart::new(data)
         .legend_position(None)
-        .block(Block::bordered().title(Span::styled(" θ mod 2π [rad] ", t.title())))
+        .block(block)
         .x_axis(Axis::default().bounds(b))
         .y_axis(Axis::default().bounds(ANGLE_AXIS).labels(angle_labels(area)));
     f.render_widget(chart, area);
 }
 
 fn torque_chart(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
-    let pts = s.torque.points();
-    let meas = s.torque_measured.points();
-    let b = s.torque.bounds();
+    let pts = s.torque.points_within(s.window_s);
+    let meas = s.torque_measured.points_within(s.window_s);
+    let b = s.torque.bounds_within(s.window_s);
     let lim = s.profile.torque_limit_nm;
     let (hi, lo) = ([(b[0], lim), (b[1], lim)], [(b[0], -lim), (b[1], -lim)]);
     let data = vec![

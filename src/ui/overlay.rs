@@ -38,6 +38,14 @@ pub fn help(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         (&*k(Binding::Unwind), "unwind: take whole turns off θ (disarmed, at rest; confirm)".into()),
         (&*k(Binding::Zero), "zero: set the encoder zero here (disarmed, at rest; confirm; CAN)".into()),
         (&*k(Binding::LogUp), format!("/ {}: scroll the event log back / forward", k(Binding::LogDown))),
+        (
+            &*k(Binding::Channel),
+            format!(
+                "/ {} / {}: chart signal (θ, θ̇, E, tracking, timing) / window / pause",
+                k(Binding::Window),
+                k(Binding::Pause)
+            ),
+        ),
         (&*k(Binding::Help), "show / hide this help".into()),
     ];
     let lines: Vec<Line> = rows

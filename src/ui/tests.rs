@@ -79,6 +79,7 @@ screens! {
         s
     };
     help => { let mut s = app(Mode::Sim); s.help = true; s };
+    energy_channel_5s_paused => { let mut s = app(Mode::Sim); feed(&mut s, SessionState::Running, 6.0); s.channel = crate::app::Channel::Energy; s.window_s = 5.0; s.paused = true; s };
     preflight_failed => { let mut s = app(Mode::Virtual); s.preflight = Some(failed_preflight()); s.show_preflight = true; s };
 }
 
@@ -109,6 +110,25 @@ fn a_failed_preflight_refuses_the_arm_key_until_overridden() {
     s.show_preflight = false;
     s.preflight.as_mut().unwrap().overridden = true;
     assert_eq!(update(&mut s, key('a')), vec![crate::app::Action::Arm], "overridden: the virtual motor arms");
+}
+
+#[test]
+fn channel_window_and_pause_keys() {
+    use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+    let key = |c| AppEvent::Key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE));
+    let mut s = app(Mode::Sim);
+    feed(&mut s, SessionState::Running, 2.0);
+    update(&mut s, key('c'));
+    assert_eq!(s.channel, crate::app::Channel::Velocity);
+    update(&mut s, key('w'));
+    assert_eq!(s.window_s, 30.0);
+    update(&mut s, key('.'));
+    assert!(s.paused);
+    let frozen = s.angle.points();
+    feed(&mut s, SessionState::Running, 3.0);
+    assert_eq!(s.angle.points(), frozen, "paused: the charts keep their data");
+    assert!(s.latest.time_s > 2.9, "the gauges stay live");
+    assert!(snap(&s, 80, 24).contains("PAUSED"));
 }
 
 #[test]
