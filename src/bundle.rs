@@ -15,15 +15,19 @@ use std::path::{Component, Path, PathBuf};
 pub const BUNDLE_ROOT: &str = "<bundled>";
 
 /// `(repository path, contents)` of every bundled file.
-pub const FILES: [(&str, &str); 32] = [
+pub const FILES: [(&str, &str); 40] = [
     ("controllers/energy-shaping-lqr.toml", include_str!("../controllers/energy-shaping-lqr.toml")),
     ("controllers/energy-shaping.toml", include_str!("../controllers/energy-shaping.toml")),
     ("controllers/gravity-compensation.toml", include_str!("../controllers/gravity-compensation.toml")),
     ("controllers/ilqr-mpc.toml", include_str!("../controllers/ilqr-mpc.toml")),
+    ("controllers/leaderboard-dircol-tvlqr-lqr.toml", include_str!("../controllers/leaderboard-dircol-tvlqr-lqr.toml")),
+    ("controllers/leaderboard-dircol-tvlqr.toml", include_str!("../controllers/leaderboard-dircol-tvlqr.toml")),
     (
         "controllers/leaderboard-energy-shaping-lqr.toml",
         include_str!("../controllers/leaderboard-energy-shaping-lqr.toml"),
     ),
+    ("controllers/leaderboard-ilqr-tvlqr-lqr.toml", include_str!("../controllers/leaderboard-ilqr-tvlqr-lqr.toml")),
+    ("controllers/leaderboard-ilqr-tvlqr.toml", include_str!("../controllers/leaderboard-ilqr-tvlqr.toml")),
     ("controllers/lqr.toml", include_str!("../controllers/lqr.toml")),
     ("controllers/open-loop-ddp.toml", include_str!("../controllers/open-loop-ddp.toml")),
     ("controllers/open-loop-dircol.toml", include_str!("../controllers/open-loop-dircol.toml")),
@@ -46,6 +50,8 @@ pub const FILES: [(&str, &str); 32] = [
     ("planners/ilqr-n1000.toml", include_str!("../planners/ilqr-n1000.toml")),
     ("planners/ilqr-swingup.toml", include_str!("../planners/ilqr-swingup.toml")),
     ("planners/ilqr3-swingup.toml", include_str!("../planners/ilqr3-swingup.toml")),
+    ("planners/leaderboard-dircol.toml", include_str!("../planners/leaderboard-dircol.toml")),
+    ("planners/leaderboard-ilqr.toml", include_str!("../planners/leaderboard-ilqr.toml")),
     ("profiles/dfki-bench.toml", include_str!("../profiles/dfki-bench.toml")),
     ("profiles/sim.toml", include_str!("../profiles/sim.toml")),
     ("data/reference/trajectories/ddp.csv", include_str!("../data/reference/trajectories/ddp.csv")),
@@ -54,6 +60,8 @@ pub const FILES: [(&str, &str); 32] = [
         include_str!("../data/reference/trajectories/direct_collocation.csv"),
     ),
     ("data/reference/trajectories/ilqr.csv", include_str!("../data/reference/trajectories/ilqr.csv")),
+    ("data/trajectories/leaderboard-dircol.csv", include_str!("../data/trajectories/leaderboard-dircol.csv")),
+    ("data/trajectories/leaderboard-ilqr.csv", include_str!("../data/trajectories/leaderboard-ilqr.csv")),
 ];
 
 /// The user's configuration directory for `kind` (`controllers`, `planners`, `profiles`):

@@ -264,9 +264,196 @@ fn read_yaml(path: &Path, text: &str) -> Result<NamedMetrics, String> {
     Ok(NamedMetrics { name, metrics })
 }
 
+/// A stored result to show in [`to_markdown`]: beside a preset's row (`preset` given) or as a
+/// row of its own (a reference entry without a preset here).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Compared {
+    /// The preset it is set beside, if any.
+    pub preset: Option<String>,
+    /// The stored values (e.g. a reference `benchmark.yml`, named after its directory).
+    pub stored: NamedMetrics,
+}
+
+/// How a table cell shows a value.
+#[derive(Debug, Clone, Copy)]
+enum Cell {
+    /// Fixed decimals (`inf` stays `inf`).
+    Fixed(usize),
+    /// A count.
+    Count,
+    /// Shortest form (1, 1.5, inf).
+    Plain,
+}
+
+/// The deterministic reference criteria: key, column header, format. `frequency` is a
+/// wall-clock measurement and is left out so that the tables are reproducible.
+const MD_COLUMNS: [(&str, &str, Cell); 8] = [
+    ("swingup_time", "swingup_time [s]", Cell::Fixed(2)),
+    ("energy", "energy [J]", Cell::Fixed(2)),
+    ("smoothness", "smoothness [N·m]", Cell::Fixed(3)),
+    ("consistency", "consistency", Cell::Count),
+    ("robustness", "robustness", Cell::Count),
+    ("sensitivity", "sensitivity", Cell::Count),
+    ("reduced_torque_limit", "reduced_torque_limit", Cell::Count),
+    ("min_successful_torque", "min_successful_torque [N·m]", Cell::Plain),
+];
+
+/// The strict variants, same layout.
+const MD_STAY_COLUMNS: [(&str, &str, Cell); 6] = [
+    ("swingup_time_stay", "swingup_time_stay [s]", Cell::Fixed(2)),
+    ("consistency_stay", "consistency_stay", Cell::Count),
+    ("robustness_stay", "robustness_stay", Cell::Count),
+    ("sensitivity_stay", "sensitivity_stay", Cell::Count),
+    ("reduced_torque_limit_stay", "reduced_torque_limit_stay", Cell::Count),
+    ("min_successful_torque_stay", "min_successful_torque_stay [N·m]", Cell::Plain),
+];
+
+fn cell(v: Option<f64>, c: Cell) -> String {
+    match v {
+        None => "—".into(),
+        Some(x) if x.is_nan() => "nan".into(),
+        Some(x) => match c {
+            Cell::Fixed(d) => format!("{x:.d$}"),
+            Cell::Count => format!("{x:.0}"),
+            Cell::Plain => format!("{x}"),
+        },
+    }
+}
+
+fn md_table(header: &[String], rows: &[Vec<String>]) -> String {
+    let mut s = format!("| {} |\n|{}\n", header.join(" | "), "---|".repeat(header.len()));
+    for r in rows {
+        s += &format!("| {} |\n", r.join(" | "));
+    }
+    s
+}
+
+/// The report's deterministic criteria as Markdown (what `pendulum bench --markdown` writes):
+/// a table of the reference criteria, one row per preset in the order run, and, when the strict
+/// variants were run, a second table of those. With `compared` results the first table gets a
+/// "reference entry" column, our values in bold and the stored value after a slash
+/// (`**1.89** / 2.91`); stored results without a preset follow as rows of their own. Only
+/// deterministic values appear (no `frequency`), so the same command gives the same text.
+pub fn to_markdown(r: &BenchReport, compared: &[Compared]) -> String {
+    let ours: Vec<NamedMetrics> = r
+        .results
+        .iter()
+        .map(|(name, res)| NamedMetrics {
+            name: name.clone(),
+            metrics: result_metrics(res).into_iter().map(|(k, m)| (k.to_string(), m.as_f64())).collect(),
+        })
+        .collect();
+    let with_ref = !compared.is_empty();
+    let mut header = vec!["preset".to_string()];
+    if with_ref {
+        header.push("reference entry".into());
+    }
+    header.extend(MD_COLUMNS.iter().map(|c| c.1.to_string()));
+    let mut rows = Vec::new();
+    for o in &ours {
+        let refs: Vec<&NamedMetrics> =
+            compared.iter().filter(|c| c.preset.as_deref() == Some(o.name.as_str())).map(|c| &c.stored).collect();
+        let mut row = vec![o.name.clone()];
+        if with_ref {
+            row.push(if refs.is_empty() {
+                "—".into()
+            } else {
+                refs.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")
+            });
+        }
+        for (key, _, fmt) in MD_COLUMNS {
+            let mine = cell(o.get(key), fmt);
+            row.push(if !with_ref {
+                mine
+            } else if refs.is_empty() {
+                format!("**{mine}**")
+            } else {
+                let theirs: Vec<String> = refs.iter().map(|m| cell(m.get(key), fmt)).collect();
+                format!("**{mine}** / {}", theirs.join(", "))
+            });
+        }
+        rows.push(row);
+    }
+    for c in compared.iter().filter(|c| c.preset.is_none()) {
+        let mut row = vec!["—".to_string(), c.stored.name.clone()];
+        row.extend(MD_COLUMNS.iter().map(|(key, _, fmt)| cell(c.stored.get(key), *fmt)));
+        rows.push(row);
+    }
+    let mut s = md_table(&header, &rows);
+    if r.config.stay {
+        let mut header = vec!["preset".to_string()];
+        header.extend(MD_STAY_COLUMNS.iter().map(|c| c.1.to_string()));
+        let rows: Vec<Vec<String>> = ours
+            .iter()
+            .map(|o| {
+                let mut row = vec![o.name.clone()];
+                row.extend(MD_STAY_COLUMNS.iter().map(|(key, _, fmt)| cell(o.get(key), *fmt)));
+                row
+            })
+            .collect();
+        s += "\nStrict variants (same run):\n\n";
+        s += &md_table(&header, &rows);
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn markdown_sets_stored_results_beside_ours_without_frequency() {
+        use super::super::benchmark::BenchResult;
+        use crate::plant::ReferencePlant;
+        let result = BenchResult {
+            frequency: 123456.0,
+            swingup_time: 1.8899999,
+            energy: 6.350063,
+            smoothness: 0.0651227,
+            consistency: 100,
+            robustness: 99,
+            sensitivity: 82,
+            reduced_torque_limit: 6,
+            min_successful_torque: 1.0,
+            iterations: 100,
+            swingup_successes: 100,
+            controller_errors: 0,
+            stay: None,
+        };
+        let mut config = BenchConfig::reference(ReferencePlant::reference_benchmark());
+        config.stay = false;
+        let report = BenchReport {
+            profile: "sim".into(),
+            profile_hash: String::new(),
+            config,
+            results: vec![("a".into(), result)],
+        };
+        let stored = |name: &str, pairs: &[(&str, f64)]| NamedMetrics {
+            name: name.into(),
+            metrics: pairs.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
+        };
+        let compared = [
+            Compared {
+                preset: Some("a".into()),
+                stored: stored("ref_a", &[("swingup_time", 2.91), ("consistency", 100.0)]),
+            },
+            Compared { preset: None, stored: stored("sac", &[("min_successful_torque", f64::INFINITY)]) },
+        ];
+        let md = to_markdown(&report, &compared);
+        let lines: Vec<&str> = md.lines().collect();
+        assert_eq!(lines.len(), 4, "{md}");
+        assert_eq!(lines[0].matches(" | ").count() + 1, lines[1].matches("---|").count(), "{md}");
+        assert!(!md.contains("frequency") && !md.contains("123456"), "{md}");
+        assert!(lines[2].starts_with("| a | ref_a | **1.89** / 2.91 | **6.35** / — |"), "{}", lines[2]);
+        assert!(
+            lines[2].contains("| **100** / 100 | **99** / — |") && lines[2].ends_with("| **1** / — |"),
+            "{}",
+            lines[2]
+        );
+        assert!(lines[3].starts_with("| — | sac | — |") && lines[3].ends_with("| inf |"), "{}", lines[3]);
+        let plain = to_markdown(&report, &[]);
+        assert!(plain.lines().nth(2).unwrap().starts_with("| a | 1.89 | 6.35 | 0.065 | 100 |"), "{plain}");
+    }
 
     #[test]
     fn reads_reference_yaml() {

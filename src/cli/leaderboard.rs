@@ -7,7 +7,13 @@
 //! `sim_parameters.py` changes (F_c 0.093 N·m, τmax 2.0 N·m); `--profile` replaces it, `--set`
 //! adjusts either.
 //! Writes `simulation_leaderboard.{md,csv}`, `robustness_leaderboard.{md,csv}` and each run as
-//! `data/<preset>/sim_swingup.csv` under `--out-dir`, and prints the Markdown tables.
+//! `data/<preset>/sim_swingup.csv` under `--out-dir`, and prints the Markdown tables;
+//! `--markdown FILE` (`-` = stdout, then nothing else goes there) writes both tables as one
+//! Markdown text, the form `docs/benchmarks.md` embeds.
+//!
+//! A leaderboard preset that is only a part of another (the TVLQR inside
+//! `leaderboard-ilqr-tvlqr-lqr`: a `first`/`second` of a `combined` leaderboard preset) is not
+//! an entry of the default set.
 
 use super::CliError;
 use super::bench::{preset_factory, with_threads};
@@ -17,7 +23,7 @@ use crate::analysis::progress::Progress;
 use crate::analysis::{BenchConfig, run_benchmark};
 use crate::config::{Override, Profile};
 use crate::controllers::build::{list_presets, resolve_preset};
-use crate::controllers::preset::Preset;
+use crate::controllers::preset::{Preset, PresetSpec};
 use crate::plant::{Scheme, State};
 use crate::sim::{NoHooks, SimSpec, simulate};
 use crate::traj::{Trajectory, write_csv};
@@ -52,6 +58,9 @@ pub struct LeaderboardArgs {
     /// Output directory.
     #[arg(long, default_value = "leaderboard")]
     pub out_dir: PathBuf,
+    /// Also write both tables as one Markdown text (`-` = stdout).
+    #[arg(long, value_name = "FILE.md")]
+    pub markdown: Option<PathBuf>,
 }
 
 fn load_profile(a: &ProfileArgs) -> Result<Profile, CliError> {
@@ -74,8 +83,22 @@ fn preset_names(given: &[String], all: bool) -> Vec<String> {
     if !given.is_empty() {
         return given.to_vec();
     }
-    let names = list_presets().into_iter().filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()));
-    names.filter(|n| all || n.starts_with(LEADERBOARD_PREFIX)).collect()
+    let stem = |p: &Path| p.file_stem().map(|s| s.to_string_lossy().into_owned());
+    let names: Vec<String> = list_presets().iter().filter_map(|p| stem(p)).collect();
+    if all {
+        return names;
+    }
+    let entries: Vec<String> = names.into_iter().filter(|n| n.starts_with(LEADERBOARD_PREFIX)).collect();
+    let mut parts = Vec::new();
+    for name in &entries {
+        let Ok(path) = resolve_preset(name, None) else { continue };
+        if let Ok(Preset { spec: PresetSpec::Combined { first, second, .. }, .. }) = Preset::load(&path) {
+            for sub in [first, second] {
+                parts.extend(resolve_preset(&sub, path.parent()).ok().and_then(|p| stem(&p)));
+            }
+        }
+    }
+    entries.into_iter().filter(|n| !parts.contains(n)).collect()
 }
 
 fn description(name: &str) -> String {
@@ -87,6 +110,7 @@ fn description(name: &str) -> String {
 
 /// Run `pendulum leaderboard`.
 pub fn run(a: &LeaderboardArgs) -> Result<ExitCode, CliError> {
+    super::paths::Files::new().profile(&a.profile).output("--markdown", a.markdown.as_deref()).check()?;
     let profile = load_profile(&a.profile)?;
     let names = preset_names(&a.presets, a.all);
     let factories = names.iter().map(|n| preset_factory(n, &profile)).collect::<Result<Vec<_>, _>>()?;
@@ -125,7 +149,13 @@ pub fn run(a: &LeaderboardArgs) -> Result<ExitCode, CliError> {
     write(&a.out_dir, "simulation_leaderboard.csv", &sim_csv)?;
     write(&a.out_dir, "robustness_leaderboard.md", &rob_md)?;
     write(&a.out_dir, "robustness_leaderboard.csv", &rob_csv)?;
-    outln!("## Simulation leaderboard\n\n{sim_md}\n## Robustness leaderboard\n\n{rob_md}");
+    if !a.markdown.as_deref().is_some_and(super::common::is_stdout) {
+        outln!("## Simulation leaderboard\n\n{sim_md}\n## Robustness leaderboard\n\n{rob_md}");
+    }
+    if let Some(path) = &a.markdown {
+        let md = format!("Simulation leaderboard:\n\n{sim_md}\nRobustness leaderboard:\n\n{rob_md}");
+        super::paths::write_atomic(path, md.as_bytes())?;
+    }
     Ok(ExitCode::SUCCESS)
 }
 
