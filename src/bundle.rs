@@ -60,8 +60,8 @@ pub const FILES: [(&str, &str); 40] = [
         include_str!("../data/reference/trajectories/direct_collocation.csv"),
     ),
     ("data/reference/trajectories/ilqr.csv", include_str!("../data/reference/trajectories/ilqr.csv")),
-    ("data/trajectories/leaderboard-dircol.csv", include_str!("../data/trajectories/leaderboard-dircol.csv")),
-    ("data/trajectories/leaderboard-ilqr.csv", include_str!("../data/trajectories/leaderboard-ilqr.csv")),
+    ("data/leaderboard/leaderboard-dircol.csv", include_str!("../data/leaderboard/leaderboard-dircol.csv")),
+    ("data/leaderboard/leaderboard-ilqr.csv", include_str!("../data/leaderboard/leaderboard-ilqr.csv")),
 ];
 
 /// The user's configuration directory for `kind` (`controllers`, `planners`, `profiles`):

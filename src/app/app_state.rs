@@ -131,6 +131,8 @@ pub struct AppState {
     pub window_s: f64,
     /// The charts are frozen (the gauges stay live).
     pub paused: bool,
+    /// The live-tuning editor of the loaded preset (while disarmed).
+    pub tune: Option<TuneView>,
     /// Phase portrait (θ wrapped, θ̇) of the last seconds.
     pub phase: VecDeque<(f64, f64)>,
     /// Event log, newest last.
@@ -159,6 +161,32 @@ pub struct AppState {
     pub preflight: Option<PreflightView>,
     /// The pre-flight overlay is shown (at start on can and virtual, then with its key).
     pub show_preflight: bool,
+}
+
+/// The live-tuning editor: the loaded preset's numeric keys, the edits so far and the value
+/// being typed.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TuneView {
+    /// The preset.
+    pub preset: String,
+    /// Its numeric keys as in the file: (path, value).
+    pub fields: Vec<(String, f64)>,
+    /// Edited keys: (path, new value), in the order made.
+    pub edits: Vec<(String, f64)>,
+    /// The highlighted key.
+    pub selected: usize,
+    /// The value being typed.
+    pub buffer: String,
+    /// The last message (a bad number, an applied or saved preset).
+    pub message: String,
+}
+
+impl TuneView {
+    /// The current value of field `i` (edited or as in the file).
+    pub fn value(&self, i: usize) -> Option<f64> {
+        let (path, v) = self.fields.get(i)?;
+        Some(self.edits.iter().rev().find(|e| &e.0 == path).map_or(*v, |e| e.1))
+    }
 }
 
 /// The pre-flight as the console shows it.
@@ -248,6 +276,7 @@ impl AppState {
             channel: Channel::Angle,
             window_s: 10.0,
             paused: false,
+            tune: None,
             phase: VecDeque::with_capacity(512),
             log: VecDeque::with_capacity(LOG_LINES),
             log_scroll: 0,

@@ -53,9 +53,11 @@ pub enum Binding {
     Window,
     /// Freeze or resume the charts.
     Pause,
+    /// Open or close the live-tuning editor of the loaded preset (disarmed).
+    Tune,
 }
 
-const NAMES: [(&str, Binding, &str); 21] = [
+const NAMES: [(&str, Binding, &str); 22] = [
     ("arm", Binding::Arm, "a"),
     ("start", Binding::Start, "s"),
     ("load", Binding::Load, "enter"),
@@ -77,6 +79,7 @@ const NAMES: [(&str, Binding, &str); 21] = [
     ("channel", Binding::Channel, "c"),
     ("window", Binding::Window, "w"),
     ("pause", Binding::Pause, "."),
+    ("tune", Binding::Tune, "t"),
 ];
 
 impl Binding {

@@ -9,5 +9,7 @@ pub mod history;
 pub mod keys;
 pub mod update;
 
-pub use app_state::{AppState, Channel, Confirm, Mode, PreflightView, PresetEntry, ProfileSummary, WINDOWS_S};
+pub use app_state::{
+    AppState, Channel, Confirm, Mode, PreflightView, PresetEntry, ProfileSummary, TuneView, WINDOWS_S,
+};
 pub use update::{Action, AppEvent, update};

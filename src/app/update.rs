@@ -55,6 +55,12 @@ pub enum Action {
     Unwind,
     /// Set the encoder zero.
     Zero,
+    /// Open the tuning editor for the loaded preset (the console reads the file).
+    TuneOpen,
+    /// Validate, build and switch to the loaded preset with these edits.
+    TuneApply(String, Vec<(String, f64)>),
+    /// Save the loaded preset with these edits as a new preset file.
+    TuneSave(String, Vec<(String, f64)>),
 }
 
 /// Kick torque and duration (simulation).
@@ -136,6 +142,9 @@ fn on_key(s: &mut AppState, k: KeyEvent) -> Vec<Action> {
         s.quitting = true;
         return vec![Action::EStop, Action::Quit];
     }
+    if s.tune.is_some() && s.confirm.is_none() {
+        return on_tune_key(s, k);
+    }
     if s.show_preflight && s.confirm.is_none() && s.keys.binding(k.code) != Some(Binding::Arm) {
         s.show_preflight = false; // a modal: any key closes it (the e-stop keys act above)
         return Vec::new();
@@ -167,6 +176,13 @@ fn on_binding(s: &mut AppState, b: Binding) -> Vec<Action> {
         Binding::Up => s.selected = s.selected.saturating_sub(1),
         Binding::Down => s.selected = (s.selected + 1).min(s.presets.len().saturating_sub(1)),
         Binding::Help => s.help = !s.help,
+        Binding::Tune if state != SessionState::Disarmed => {
+            s.log_line("tune: disarm first (presets are tuned while disarmed, applied on the next arm)".into());
+        }
+        Binding::Tune if s.loaded == "none" || s.loaded.starts_with("plan:") => {
+            s.log_line(format!("tune: '{}' is not a preset file", s.loaded));
+        }
+        Binding::Tune => return vec![Action::TuneOpen],
         Binding::Channel => s.channel = s.channel.next(),
         Binding::Window => {
             let i = super::app_state::WINDOWS_S.iter().position(|w| *w == s.window_s).unwrap_or(0);
@@ -256,6 +272,43 @@ fn on_binding(s: &mut AppState, b: Binding) -> Vec<Action> {
                 _ => vec![Action::Quit],
             };
         }
+    }
+    Vec::new()
+}
+
+/// Keys inside the tuning editor: ↑/↓ (k/j) select, digits . - e type a value, ⏎ sets it,
+/// Backspace deletes, A applies (validated and built like the file, switched in before the
+/// next arm), W saves as a new preset, the tune key closes. The e-stop keys act above.
+fn on_tune_key(s: &mut AppState, k: KeyEvent) -> Vec<Action> {
+    let disarmed = s.session_state() == SessionState::Disarmed;
+    let Some(t) = s.tune.as_mut() else { return Vec::new() };
+    match k.code {
+        KeyCode::Up | KeyCode::Char('k') => t.selected = t.selected.saturating_sub(1),
+        KeyCode::Down | KeyCode::Char('j') => t.selected = (t.selected + 1).min(t.fields.len().saturating_sub(1)),
+        KeyCode::Char(c @ ('0'..='9' | '.' | '-' | '+' | 'e' | 'E')) => t.buffer.push(c),
+        KeyCode::Backspace => {
+            t.buffer.pop();
+        }
+        KeyCode::Enter => match t.buffer.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() => {
+                if let Some((path, _)) = t.fields.get(t.selected) {
+                    t.message = format!("{path} = {v} (A applies, W saves)");
+                    t.edits.retain(|e| &e.0 != path); // one edit per key: the last one typed
+                    t.edits.push((path.clone(), v));
+                }
+                t.buffer.clear();
+            }
+            _ => t.message = format!("'{}' is not a finite number", t.buffer),
+        },
+        KeyCode::Char('A') if !disarmed => t.message = "disarm first: edits are applied while disarmed".into(),
+        KeyCode::Char('A') if t.edits.is_empty() => t.message = "nothing edited".into(),
+        KeyCode::Char('A') => {
+            t.message = "validating and building…".into();
+            return vec![Action::TuneApply(t.preset.clone(), t.edits.clone())];
+        }
+        KeyCode::Char('W') => return vec![Action::TuneSave(t.preset.clone(), t.edits.clone())],
+        _ if s.keys.binding(k.code) == Some(Binding::Tune) => s.tune = None,
+        _ => {}
     }
     Vec::new()
 }

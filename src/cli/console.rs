@@ -13,7 +13,7 @@ use super::common::ProfileArgs;
 use super::console_plan::{self, PlanMsg};
 use super::paths::write_json_atomic;
 use crate::app::keys::{KeyMap, is_estop};
-use crate::app::{Action, AppEvent, AppState, Mode, PreflightView, PresetEntry, ProfileSummary, update};
+use crate::app::{Action, AppEvent, AppState, Mode, PreflightView, PresetEntry, ProfileSummary, TuneView, update};
 use crate::config::MotorBackend;
 use crate::config::Profile;
 use crate::controllers::build::{build_controller, list_presets};
@@ -362,14 +362,18 @@ struct Jobs {
 impl Jobs {
     /// Build `name` on a worker thread; a newer request replaces an older one.
     fn start_build(&mut self, name: String, profile: &Profile, state: &mut AppState) {
-        let (tx, rx) = std::sync::mpsc::channel();
         let (profile, planned, n) = (profile.clone(), self.planned.get(&name).cloned(), name.clone());
+        self.start_build_with(name, state, move || match planned {
+            Some(traj) => console_plan::tvlqr_along(&profile, traj),
+            None => build_controller(&n, &profile).map(|(c, _)| c).map_err(|e| e.to_string()),
+        });
+    }
+
+    /// Build with `build` on a worker thread under the name (the log's label) `name`.
+    fn start_build_with(&mut self, name: String, state: &mut AppState, build: impl FnOnce() -> Built + Send + 'static) {
+        let (tx, rx) = std::sync::mpsc::channel();
         let spawned = std::thread::Builder::new().name("pendulum-build".into()).spawn(move || {
-            let built = match planned {
-                Some(traj) => console_plan::tvlqr_along(&profile, traj),
-                None => build_controller(&n, &profile).map(|(c, _)| c).map_err(|e| e.to_string()),
-            };
-            let _ = tx.send(built);
+            let _ = tx.send(build());
         });
         match spawned {
             Ok(_) => {
@@ -449,6 +453,41 @@ fn perform(action: Action, handle: &SessionHandle, state: &mut AppState, profile
         }
         Action::Load(name) => {
             jobs.start_build(name, profile, state);
+            return false;
+        }
+        Action::TuneOpen => {
+            match super::console_tune::Tunable::load(&state.loaded) {
+                Ok(t) => {
+                    let fields = t.fields();
+                    if fields.is_empty() {
+                        state.log_line(format!("tune: '{}' has no numeric keys", state.loaded));
+                    } else {
+                        state.tune = Some(TuneView { preset: t.name, fields, ..TuneView::default() });
+                    }
+                }
+                Err(e) => state.log_line(format!("tune: {e}")),
+            }
+            return false;
+        }
+        Action::TuneApply(preset, edits) => {
+            let label = format!("{preset} (tuned: {})", super::console_tune::describe(&edits));
+            let p = profile.clone();
+            jobs.start_build_with(label, state, move || {
+                super::console_tune::Tunable::load(&preset).and_then(|t| t.build(&edits, &p))
+            });
+            return false;
+        }
+        Action::TuneSave(preset, edits) => {
+            let saved = super::console_tune::Tunable::load(&preset)
+                .and_then(|t| t.save(&edits, &std::env::current_dir().unwrap_or_default()));
+            let line = match saved {
+                Ok(path) => format!("tune: saved as {} (load it by name next time)", path.display()),
+                Err(e) => format!("tune: not saved: {e}"),
+            };
+            if let Some(t) = state.tune.as_mut() {
+                t.message = line.clone();
+            }
+            state.log_line(line);
             return false;
         }
     };

@@ -7,6 +7,7 @@ pub mod bench;
 pub mod common;
 pub mod console;
 pub mod console_plan;
+pub mod console_tune;
 pub mod controllers;
 pub mod leaderboard;
 pub mod motor;

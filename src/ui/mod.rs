@@ -51,6 +51,9 @@ pub fn render(f: &mut Frame, s: &AppState) {
     log::render(f, log_row, s, &t);
     status::hints(f, hints, s, &t);
     status::render(f, status_row, s, &t);
+    if s.tune.is_some() {
+        overlay::tune(f, area, s, &t);
+    }
     if s.show_preflight {
         overlay::preflight(f, area, s, &t);
     }

@@ -46,6 +46,7 @@ pub fn help(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
                 k(Binding::Pause)
             ),
         ),
+        (&*k(Binding::Tune), "tune the loaded preset's numbers (disarmed; applied on the next arm)".into()),
         (&*k(Binding::Help), "show / hide this help".into()),
     ];
     let lines: Vec<Line> = rows
@@ -104,6 +105,46 @@ pub fn preflight(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
             .block(Block::bordered().title(Span::styled(" Pre-flight ", t.title()))),
+        r,
+    );
+}
+
+/// The live-tuning editor of the loaded preset.
+pub fn tune(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
+    let Some(v) = &s.tune else { return };
+    let mut lines: Vec<Line> = v
+        .fields
+        .iter()
+        .enumerate()
+        .map(|(i, (path, file))| {
+            let now = v.value(i).unwrap_or(*file);
+            let edited = now != *file;
+            let mark = if i == v.selected { "›" } else { " " };
+            let value = if edited { format!("{now}  (file: {file})") } else { format!("{now}") };
+            let style = if i == v.selected { t.highlight() } else { ratatui::style::Style::new() };
+            Line::from(vec![Span::styled(format!("{mark} {path:<18} "), style), Span::raw(value)])
+        })
+        .collect();
+    lines.push(Line::from(""));
+    lines.push(Line::from(format!("new value: {}▏", v.buffer)));
+    if !v.message.is_empty() {
+        lines.push(Line::from(Span::styled(v.message.clone(), t.title())));
+    }
+    lines.push(Line::from(Span::styled(
+        format!(
+            "↑/↓ select, digits ⏎ set, A apply (validated, before the next arm), W save as a new preset, {} close; Space/Esc: E-STOP",
+            s.keys.key(Binding::Tune)
+        ),
+        t.dim(),
+    )));
+    let w_box = area.width.saturating_sub(4).clamp(40, 90);
+    let inner = usize::from(w_box.saturating_sub(2)).max(1);
+    let rows: usize = lines.iter().map(|l| l.width().div_ceil(inner).max(1)).sum();
+    let r = centered(area, w_box, rows as u16 + 2);
+    f.render_widget(Clear, r);
+    let title = format!(" Tune '{}' (disarmed) ", v.preset);
+    f.render_widget(
+        Paragraph::new(lines).wrap(Wrap { trim: false }).block(Block::bordered().title(Span::styled(title, t.title()))),
         r,
     );
 }

@@ -80,6 +80,18 @@ screens! {
     };
     help => { let mut s = app(Mode::Sim); s.help = true; s };
     energy_channel_5s_paused => { let mut s = app(Mode::Sim); feed(&mut s, SessionState::Running, 6.0); s.channel = crate::app::Channel::Energy; s.window_s = 5.0; s.paused = true; s };
+    tuning => {
+        let mut s = app(Mode::Sim);
+        s.tune = Some(crate::app::TuneView {
+            preset: "lqr".into(),
+            fields: vec![("q_diag[0]".into(), 10.0), ("q_diag[1]".into(), 1.0), ("r".into(), 1.0)],
+            edits: vec![("r".into(), 2.0)],
+            selected: 2,
+            buffer: "2.5".into(),
+            message: "r = 2 (A applies, W saves)".into(),
+        });
+        s
+    };
     preflight_failed => { let mut s = app(Mode::Virtual); s.preflight = Some(failed_preflight()); s.show_preflight = true; s };
 }
 

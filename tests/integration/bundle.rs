@@ -5,9 +5,13 @@ use crate::repo;
 #[test]
 fn every_shipped_file_is_bundled_as_it_is() {
     let mut shipped = Vec::new();
-    for (dir, ext) in
-        [("controllers", "toml"), ("planners", "toml"), ("profiles", "toml"), ("data/reference/trajectories", "csv")]
-    {
+    for (dir, ext) in [
+        ("controllers", "toml"),
+        ("planners", "toml"),
+        ("profiles", "toml"),
+        ("data/reference/trajectories", "csv"),
+        ("data/leaderboard", "csv"),
+    ] {
         for e in std::fs::read_dir(repo(dir)).unwrap().flatten() {
             let p = e.path();
             if p.extension().is_some_and(|x| x == ext) {

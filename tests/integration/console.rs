@@ -281,7 +281,11 @@ fn an_operator_unwinds_a_pendulum_trapped_beyond_the_position_limit() {
 fn the_event_log_shows_hand_overs_and_kicks_scrolls_and_lands_in_the_summary() {
     let dir = tempfile::tempdir().unwrap();
     let sum = dir.path().join("summary.json");
-    let cmd = format!("{} console --controller energy-shaping-lqr --summary {}", env!("CARGO_BIN_EXE_pendulum"), sum.display());
+    let cmd = format!(
+        "{} console --controller energy-shaping-lqr --summary {}",
+        env!("CARGO_BIN_EXE_pendulum"),
+        sum.display()
+    );
     let test = "console::the_event_log_shows_hand_overs_and_kicks_scrolls_and_lands_in_the_summary";
     let Some(t) = Tmux::start(test, &cmd) else { return };
     t.wait("the console", 20, |s| s.contains("DISARMED"));
@@ -298,4 +302,41 @@ fn the_event_log_shows_hand_overs_and_kicks_scrolls_and_lands_in_the_summary() {
     assert!(log.iter().any(|l| l.contains("hand-over energy_shaping → lqr")), "{log:?}");
     assert!(log.iter().any(|l| l.contains("kick +0.80 N·m")), "{log:?}");
     assert!(log.iter().any(|l| l.contains("arm")), "{log:?}");
+}
+
+/// Live tuning as an operator does it: open the editor on the loaded LQR, set R to 2, apply
+/// (validated and built like the file, switched in while disarmed, recorded), save it as a new
+/// preset, close and arm; a bad value is refused in the editor.
+#[test]
+fn an_operator_tunes_the_loaded_preset_applies_and_saves_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let sum = dir.path().join("summary.json");
+    let cmd = format!(
+        "cd {} && {} console --controller lqr --summary {}",
+        dir.path().display(),
+        env!("CARGO_BIN_EXE_pendulum"),
+        sum.display()
+    );
+    let test = "console::an_operator_tunes_the_loaded_preset_applies_and_saves_it";
+    let Some(t) = Tmux::start(test, &cmd) else { return };
+    t.wait("the console", 20, |s| s.contains("DISARMED"));
+    t.keys(&["t"]);
+    t.wait("the editor", 5, |s| s.contains("Tune 'lqr'") && s.contains("q_diag[0]"));
+    // the keys of lqr.toml in order: q_diag[0], q_diag[1], r
+    t.keys(&["Down", "Down", "-", "1", "Enter", "A"]);
+    t.wait("the refusal", 10, |s| s.contains("cannot load 'lqr (tuned: r = -1)'"));
+    t.keys(&["2", "Enter", "A"]);
+    t.wait("the tuned controller", 10, |s| s.contains("controller → lqr (tuned:") && s.contains("r = 2"));
+    t.keys(&["W"]);
+    t.wait("saved", 5, |s| s.contains("saved as"));
+    assert!(dir.path().join("controllers/lqr-tuned.toml").is_file());
+    t.keys(&["t", "a"]);
+    t.wait("armed", 5, |s| s.contains(" ARMED "));
+    t.keys(&["q"]);
+    t.wait("exit", 10, |s| s.contains("__EXIT:"));
+    let s = summary(&sum, 5, Path::new("/dev/null"));
+    let log = s["log"].to_string();
+    assert!(log.contains("controller → lqr (tuned: r = 2)"), "the diff against the file is recorded: {log}");
+    let saved = std::fs::read_to_string(dir.path().join("controllers/lqr-tuned.toml")).unwrap();
+    assert!(saved.contains("r = 2"), "{saved}");
 }
