@@ -156,6 +156,12 @@ pub fn run(a: &LeaderboardArgs) -> Result<ExitCode, CliError> {
         let md = format!("Simulation leaderboard:\n\n{sim_md}\nRobustness leaderboard:\n\n{rob_md}");
         super::paths::write_atomic(path, md.as_bytes())?;
     }
+    errln!(
+        "wrote {0}/simulation_leaderboard.{{md,csv}}, {0}/robustness_leaderboard.{{md,csv}} and each run as \
+         {0}/data/<preset>/sim_swingup.csv ({1} presets)",
+        a.out_dir.display(),
+        factories.len()
+    );
     Ok(ExitCode::SUCCESS)
 }
 
