@@ -113,7 +113,9 @@ impl Runner {
         if self.motor_enabled || self.stop.is_some() || self.state.is_running() {
             return Err("the motor is enabled (disarm first)");
         }
-        if !(self.last.vel_rad_s.abs() < self.cfg.rest_velocity_rad_s) {
+        // NaN velocity is not at rest either
+        let at_rest = self.last.vel_rad_s.abs() < self.cfg.rest_velocity_rad_s;
+        if !at_rest {
             return Err("the pendulum is not at rest");
         }
         Ok(())
