@@ -39,6 +39,8 @@ pub struct ProfileSummary {
     pub max_velocity_rad_s: f64,
     /// Position trip, rad.
     pub max_position_rad: f64,
+    /// The shadow model's warning bound, rad.
+    pub shadow_warn_rad: f64,
     /// Loop rate, Hz.
     pub rate_hz: f64,
     /// Motor model.
@@ -62,6 +64,7 @@ impl ProfileSummary {
             torque_limit_nm: p.torque_limit.nm(),
             max_velocity_rad_s: p.safety.max_velocity_rad_s,
             max_position_rad: p.safety.max_position_rad,
+            shadow_warn_rad: p.safety.shadow_warn_rad,
             rate_hz: p.loop_.rate_hz,
             motor: p.motor.model.clone(),
             interface: p.motor.interface.clone(),

@@ -326,6 +326,9 @@ pub fn describe(e: &SessionEvent) -> String {
         EventKind::ThermalWarning(rms) => format!("WARNING: RMS torque {rms:.2} N·m nears the thermal limit"),
         EventKind::Unwound(turns, from, to) => format!("unwound {turns} turn(s): θ {from:+.3} → {to:+.3} rad"),
         EventKind::Zeroed(at) => format!("zero set (was θ {at:+.4} rad)"),
+        EventKind::ShadowWarning(rms, bound) => format!(
+            "WARNING: shadow model RMS residual {rms:.3} rad > {bound} rad: the pendulum does not match the profile"
+        ),
         EventKind::TripState(pos, vel, bound) => format!("  at θ {pos:+.3} rad, θ̇ {vel:+.3} rad/s (bound {bound})"),
     };
     format!("{:7.2} s  {what}", e.time_s)

@@ -99,6 +99,10 @@ pub struct SafetyLimits {
     pub rms_torque_limit_nm: f64,
     /// Window of the RMS (thermal) torque estimate, s.
     pub rms_window_s: f64,
+    /// The shadow model compares its prediction with the measurement every this long, s.
+    pub shadow_window_s: f64,
+    /// The shadow model's RMS angle residual above which the session warns, rad.
+    pub shadow_warn_rad: f64,
 }
 
 /// The share of `rms_torque_limit_nm` above which the thermal estimate warns.
@@ -120,6 +124,10 @@ pub struct SimMotorConfig {
     /// Sensor noise and disturbance (`None`: not set in the profile; the console's dry runs
     /// then use [`SimNoise::CONSOLE_DEFAULT`], everything else none).
     pub noise: Option<SimNoise>,
+    /// The simulated pendulum when it differs from `[pendulum]` (`sim.mass_kg`,
+    /// `sim.damping_nms`, `sim.coulomb_nm`): a model mismatch the controllers and the shadow
+    /// model do not know about. `None`: the profile's pendulum.
+    pub plant: Option<PendulumParams>,
 }
 
 /// The simulated motor's imperfections: Gaussian noise on the replied angle and velocity and a
@@ -311,7 +319,7 @@ fn validate(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<Profile, ConfigError> {
     let motor = validate_motor(ctx, raw, motor_spec)?;
     let loop_ = validate_loop(ctx, raw, motor_spec)?;
     let safety = validate_safety(ctx, raw, motor_spec)?;
-    let sim = validate_sim(ctx, raw)?;
+    let sim = validate_sim(ctx, raw, &pendulum)?;
     let virtual_ = super::virtual_section::validate_virtual(ctx, &raw.virtual_)?;
     validate_gains(
         ctx,
@@ -539,10 +547,12 @@ fn validate_safety(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<
             "N·m",
         )?,
         rms_window_s: num("rms_window_s", &s.rms_window_s, 30.0, Bound::Closed(0.1), 3600.0, "s")?,
+        shadow_window_s: num("shadow_window_s", &s.shadow_window_s, 0.25, Bound::Closed(0.01), 10.0, "s")?,
+        shadow_warn_rad: num("shadow_warn_rad", &s.shadow_warn_rad, 0.02, Bound::Open(0.0), 10.0, "rad")?,
     })
 }
 
-fn validate_sim(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<SimMotorConfig, ConfigError> {
+fn validate_sim(ctx: &Ctx<'_>, raw: &RawProfile, pendulum: &PendulumParams) -> Result<SimMotorConfig, ConfigError> {
     let s = &raw.sim;
     let integrator = match &s.integrator {
         None => Scheme::Rk4,
@@ -565,6 +575,25 @@ fn validate_sim(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<SimMotorConfig, Confi
             state("theta0_rad", &s.theta0_rad, 100.0, "rad")?,
             state("omega0_rad_s", &s.omega0_rad_s, 100.0, "rad/s")?,
         ),
+        plant: if s.mass_kg.is_none() && s.damping_nms.is_none() && s.coulomb_nm.is_none() {
+            None
+        } else {
+            let over = |field: &str, f: &Option<Field<f64>>, lo: f64, hi: f64, unit: &str| {
+                f.as_ref()
+                    .map(|f| number(ctx, &format!("sim.{field}"), f, Bound::Closed(lo), Bound::Closed(hi), unit))
+                    .transpose()
+            };
+            let base = pendulum;
+            let mass_kg = over("mass_kg", &s.mass_kg, MIN_MASS_KG, 100.0, "kg")?;
+            let inertia_kgm2 = mass_kg.map_or(base.inertia_kgm2, |m| base.inertia_kgm2 * m / base.mass_kg);
+            Some(PendulumParams {
+                mass_kg: mass_kg.unwrap_or(base.mass_kg),
+                inertia_kgm2,
+                damping_nms: over("damping_nms", &s.damping_nms, 0.0, 100.0, "N·m·s/rad")?.unwrap_or(base.damping_nms),
+                coulomb_nm: over("coulomb_nm", &s.coulomb_nm, 0.0, 100.0, "N·m")?.unwrap_or(base.coulomb_nm),
+                ..*base
+            })
+        },
         noise: if s.noise_pos_rad.is_none()
             && s.noise_vel_rad_s.is_none()
             && s.disturbance_nm.is_none()

@@ -96,6 +96,10 @@ raw_section!(
         rms_torque_limit_nm: f64,
         /// s, window of the RMS torque estimate
         rms_window_s: f64,
+        /// s, the shadow model's comparison window
+        shadow_window_s: f64,
+        /// rad, the shadow model's RMS residual that warns
+        shadow_warn_rad: f64,
     }
 );
 
@@ -122,6 +126,12 @@ raw_section!(
         disturbance_nm: f64,
         /// seed of the noise and disturbance stream
         seed: i64,
+        /// the simulated pendulum's mass if it differs from [pendulum] (model mismatch), kg
+        mass_kg: f64,
+        /// the simulated pendulum's damping if it differs, N·m·s/rad
+        damping_nms: f64,
+        /// the simulated pendulum's Coulomb friction if it differs, N·m
+        coulomb_nm: f64,
     }
 );
 

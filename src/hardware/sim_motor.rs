@@ -151,7 +151,8 @@ impl SimMotor {
         let spec = profile.motor_spec().ok_or_else(|| HwError::UnknownMotor(profile.motor.model.clone()))?;
         let s = &profile.sim;
         Ok(Self {
-            firmware: Firmware::new(profile.pendulum, spec.peak_torque_nm, s.integrator),
+            // the simulated plant: the profile's pendulum, or `[sim]`'s mismatched one
+            firmware: Firmware::new(s.plant.unwrap_or(profile.pendulum), spec.peak_torque_nm, s.integrator),
             spec,
             substeps: s.substeps.max(1),
             period_s: profile.loop_.period_s(),

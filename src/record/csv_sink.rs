@@ -2,7 +2,8 @@
 //!
 //! ```text
 //! time,position,velocity,torque,des_position,des_velocity,des_torque,kp,kd,energy,
-//! state,fault,controller,tick,period_error,compute,round_trip,missed_replies,motor_enabled
+//! state,fault,controller,tick,period_error,compute,round_trip,missed_replies,motor_enabled,
+//! shadow_residual,shadow_rms
 //! ```
 //! Numbers are written like numpy's `%.18e` ([`crate::traj::write_e18`]), so the reference's
 //! plotting code (pandas/numpy, by column name) reads the first four columns unchanged. Rows
@@ -19,7 +20,7 @@ use std::path::Path;
 
 /// The header line (without the newline).
 pub const HEADER: &str = "time,position,velocity,torque,des_position,des_velocity,des_torque,kp,kd,energy,\
-state,fault,controller,tick,period_error,compute,round_trip,missed_replies,motor_enabled";
+state,fault,controller,tick,period_error,compute,round_trip,missed_replies,motor_enabled,shadow_residual,shadow_rms";
 
 /// An incrementally written recording CSV.
 pub struct CsvSink {
@@ -90,7 +91,10 @@ pub fn format_row(line: &mut String, t: &Telemetry) {
         let _ = write_e18(line, v);
         line.push(',');
     }
-    let _ = write!(line, "{},{}", t.missed_replies, u8::from(t.motor_enabled));
+    let _ = write!(line, "{},{},", t.missed_replies, u8::from(t.motor_enabled));
+    let _ = write_e18(line, t.shadow_residual_rad);
+    line.push(',');
+    let _ = write_e18(line, t.shadow_rms_rad);
 }
 
 #[cfg(test)]

@@ -35,7 +35,7 @@ pub const MAX_BYTES_IN_FLIGHT: u64 = 16 << 20;
 /// Reads one scalar from a sample.
 type Getter = fn(&Telemetry) -> f64;
 
-const SERIES: [(&str, Getter); 10] = [
+const SERIES: [(&str, Getter); 12] = [
     ("state/theta", |t| t.pos_rad),
     ("state/omega", |t| t.vel_rad_s),
     ("desired/theta", |t| t.des_pos_rad),
@@ -46,6 +46,8 @@ const SERIES: [(&str, Getter); 10] = [
     ("timing/period_error", |t| t.period_error_s),
     ("timing/compute", |t| t.compute_s),
     ("timing/round_trip", |t| t.round_trip_s),
+    ("shadow/residual", |t| t.shadow_residual_rad),
+    ("shadow/rms", |t| t.shadow_rms_rad),
 ];
 
 /// Draw the pendulum at most this often (session time), s.

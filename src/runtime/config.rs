@@ -26,6 +26,8 @@ pub struct SessionConfig {
     pub max_ticks: Option<u64>,
     /// Ask for SCHED_FIFO scheduling of the control thread.
     pub realtime: bool,
+    /// The motor's peak torque (the shadow model's firmware clamp), N·m.
+    pub peak_torque_nm: f64,
 }
 
 impl SessionConfig {
@@ -40,6 +42,7 @@ impl SessionConfig {
             rest_velocity_rad_s: DEFAULT_REST_VELOCITY_RAD_S,
             max_ticks: None,
             realtime: profile.loop_.realtime,
+            peak_torque_nm: profile.motor_spec().map_or(profile.torque_limit.nm(), |s| s.peak_torque_nm),
         }
     }
 

@@ -34,6 +34,7 @@ pub mod estop;
 pub mod realtime;
 pub mod safety;
 pub mod session;
+pub mod shadow;
 pub mod tick;
 pub mod timing;
 

@@ -144,6 +144,8 @@ mod tests {
             stop_damping_s: 0.02,
             rms_torque_limit_nm: 2.0,
             rms_window_s: 1.0,
+            shadow_window_s: 0.25,
+            shadow_warn_rad: 0.02,
         }
     }
 

@@ -53,6 +53,10 @@ pub struct Runner {
     pub(super) last_sent: Option<MotorCommand>,
     /// The last disable sequence was answered.
     pub(super) disable_confirmed: bool,
+    /// The shadow model of the profile's pendulum.
+    pub(super) shadow: super::shadow::Shadow,
+    /// The command in force over the last period (`None`: the motor was not enabled).
+    pub(super) in_force: Option<MotorCommand>,
     pub(super) stop: Option<StopSequence>,
     pub(super) thermal: ThermalEstimate,
     pub(super) disable_after_exchange: bool,
@@ -101,6 +105,14 @@ impl Runner {
             last: MotorState::default(),
             missed: 0,
             disable_confirmed: true,
+            shadow: super::shadow::Shadow::new(
+                cfg.params,
+                cfg.peak_torque_nm,
+                cfg.period_s,
+                cfg.limits.shadow_window_s,
+                cfg.limits.shadow_warn_rad,
+            ),
+            in_force: None,
             overruns_in_row: 0,
             tick: 0,
             run_start_tick: 0,
@@ -141,7 +153,13 @@ impl Runner {
         if self.quit || self.cfg.max_ticks.is_some_and(|n| self.tick >= n) {
             return Flow::Exit;
         }
+        let was_enabled = self.motor_enabled;
         let reply = self.exchange();
+        let measured = reply.map(|m| State::new(m.pos_rad, m.vel_rad_s));
+        if let Some(rms) = self.shadow.update(measured.as_ref(), self.in_force.as_ref()) {
+            self.log(EventKind::ShadowWarning(rms, self.cfg.limits.shadow_warn_rad));
+        }
+        self.in_force = if was_enabled { self.last_sent } else { None };
         if self.disable_after_exchange {
             self.disable_after_exchange = false;
             self.disable_motor();
@@ -343,6 +361,8 @@ impl Runner {
             link: self.motor.link_stats(),
             temperature_c: m.temperature_c,
             motor_error_code: m.error_code,
+            shadow_residual_rad: self.shadow.residual_rad(),
+            shadow_rms_rad: self.shadow.rms_rad(),
         }
     }
 

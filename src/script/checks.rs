@@ -55,6 +55,7 @@ pub fn describe(c: &StateCondition) -> String {
 pub struct Tracker {
     asserts: Asserts,
     max_abs_torque_nm: f64,
+    max_shadow_rms_rad: f64,
     upright_at: Option<f64>,
     last: Option<Telemetry>,
 }
@@ -62,12 +63,13 @@ pub struct Tracker {
 impl Tracker {
     /// Track `asserts`.
     pub fn new(asserts: &Asserts) -> Self {
-        Self { asserts: asserts.clone(), max_abs_torque_nm: 0.0, upright_at: None, last: None }
+        Self { asserts: asserts.clone(), max_abs_torque_nm: 0.0, max_shadow_rms_rad: 0.0, upright_at: None, last: None }
     }
 
     /// Look at one sample.
     pub fn on(&mut self, t: &Telemetry) {
         self.max_abs_torque_nm = self.max_abs_torque_nm.max(t.torque_nm.abs()).max(t.des_torque_nm.abs());
+        self.max_shadow_rms_rad = self.max_shadow_rms_rad.max(t.shadow_rms_rad);
         if self.upright_at.is_none()
             && let Some((by, c)) = &self.asserts.upright_by
             && t.time_s <= *by + 1e-9
@@ -89,6 +91,22 @@ impl Tracker {
                 m <= lim,
                 format!("max |τ| = {m:.6} N·m"),
             ));
+        }
+        if let Some(lim) = a.max_shadow_rms_rad {
+            let m = self.max_shadow_rms_rad;
+            out.push(Check::new(
+                format!("assert.max_shadow_rms_rad ≤ {lim}"),
+                m <= lim,
+                format!("max shadow-model RMS residual = {m:.5} rad"),
+            ));
+        }
+        if let Some(want) = a.shadow_warning {
+            let warning = report.events.iter().find(|e| matches!(e.kind, EventKind::ShadowWarning(..)));
+            let msg = warning.map_or_else(
+                || "no shadow-model warning".to_string(),
+                |e| format!("shadow-model warning at t = {:.3} s", e.time_s),
+            );
+            out.push(Check::new(format!("assert.shadow_warning = {want}"), warning.is_some() == want, msg));
         }
         if let Some((by, c)) = &a.upright_by {
             let msg = self.upright_at.map_or_else(

@@ -117,6 +117,10 @@ impl Step {
 pub struct Asserts {
     /// max(|τ measured|, |τ commanded|) ≤ this, N·m.
     pub max_abs_torque_nm: Option<f64>,
+    /// The shadow model's RMS residual stays ≤ this, rad.
+    pub max_shadow_rms_rad: Option<f64>,
+    /// The shadow model warns (`Some(true)`), or never does (`Some(false)`).
+    pub shadow_warning: Option<bool>,
     /// Upright within the condition's tolerances at some time ≤ the given time, s.
     pub upright_by: Option<(f64, StateCondition)>,
     /// No trip at all.

@@ -227,6 +227,12 @@ pub(super) fn asserts(loc: &Loc<'_>, a: Option<&RawAsserts>) -> Result<Asserts, 
             .as_ref()
             .map(|f| number(loc, "assert.max_abs_torque_nm", f, Bound::Closed(0.0), Bound::Closed(1000.0), "N·m"))
             .transpose()?,
+        max_shadow_rms_rad: a
+            .max_shadow_rms_rad
+            .as_ref()
+            .map(|f| number(loc, "assert.max_shadow_rms_rad", f, Bound::Open(0.0), Bound::Closed(10.0), "rad"))
+            .transpose()?,
+        shadow_warning: a.shadow_warning.as_ref().map(|f| *f.get_ref()),
         upright_by,
         no_trips,
         trip,

@@ -48,8 +48,8 @@ impl Scenario {
             return Err(ConfigError::Missing {
                 path: src.name.clone(),
                 field: "assert".into(),
-                hint: "at least one assertion in [assert]: max_abs_torque_nm, upright_by, no_trips = true, trip or \
-                       final_state; a scenario without one would pass whatever the session does"
+                hint: "at least one assertion in [assert]: max_abs_torque_nm, max_shadow_rms_rad, shadow_warning, \
+                       upright_by, no_trips = true, trip or final_state; a scenario without one would pass whatever the session does"
                     .into(),
             });
         }

@@ -117,6 +117,10 @@ impl<'de> Deserialize<'de> for RawStep {
 pub struct RawAsserts {
     /// max(|τ measured|, |τ commanded|) ≤ this, N·m.
     pub max_abs_torque_nm: Option<Field<f64>>,
+    /// The shadow model's RMS residual stays ≤ this, rad.
+    pub max_shadow_rms_rad: Option<Field<f64>>,
+    /// The shadow model warns (true) or never does (false).
+    pub shadow_warning: Option<Field<bool>>,
     /// Upright (within tolerances) at some time ≤ `time_s`.
     pub upright_by: Option<Field<RawCondition>>,
     /// No trip at all.

@@ -125,7 +125,9 @@ pub fn open_virtual_motor(
         error_code_after: v.error_code_after,
     };
     let id = profile.motor.can_id;
-    let mut vm = VirtualMotor::new(spec.clone(), id, profile.pendulum, x0).with_faults(faults);
+    // the emulated pendulum: the profile's, or `[sim]`'s mismatched one
+    let plant = profile.sim.plant.unwrap_or(profile.pendulum);
+    let mut vm = VirtualMotor::new(spec.clone(), id, plant, x0).with_faults(faults);
     if v.watchdog_ms > 0 {
         vm = vm.with_watchdog(Duration::from_millis(v.watchdog_ms));
     }

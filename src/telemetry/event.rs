@@ -30,6 +30,8 @@ pub enum EventKind {
     /// Right after a trip: the measured state then (θ rad, θ̇ rad/s) and the bound that
     /// tripped, as text (e.g. `|θ̇| ≤ 20 rad/s`).
     TripState(f64, f64, String),
+    /// The shadow model's RMS residual passed its bound: (RMS, bound), rad.
+    ShadowWarning(f64, f64),
 }
 
 /// One entry in the session event log.

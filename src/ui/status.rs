@@ -58,6 +58,11 @@ pub fn render(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         Span::raw(format!(" rt {:.0}µs miss {} ", x.round_trip_s * 1e6, x.missed_replies)),
         Span::raw(link_text(&x.link)),
         Span::raw(motor_text(x.temperature_c, x.motor_error_code)),
+        if x.shadow_rms_rad > s.profile.shadow_warn_rad {
+            Span::styled(format!(" MODEL MISMATCH {:.3}rad ", x.shadow_rms_rad), t.alarm())
+        } else {
+            Span::styled(format!("model {:.3}rad ", x.shadow_rms_rad), t.dim())
+        },
         sep(),
         Span::raw(format!(" {rec} ")),
         sep(),
