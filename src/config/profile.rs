@@ -103,6 +103,8 @@ pub struct SafetyLimits {
     pub shadow_window_s: f64,
     /// The shadow model's RMS angle residual above which the session warns, rad.
     pub shadow_warn_rad: f64,
+    /// The predictive guard's horizon, s (0: off).
+    pub guard_horizon_s: f64,
 }
 
 /// The share of `rms_torque_limit_nm` above which the thermal estimate warns.
@@ -549,6 +551,7 @@ fn validate_safety(ctx: &Ctx<'_>, raw: &RawProfile, spec: &MotorSpec) -> Result<
         rms_window_s: num("rms_window_s", &s.rms_window_s, 30.0, Bound::Closed(0.1), 3600.0, "s")?,
         shadow_window_s: num("shadow_window_s", &s.shadow_window_s, 0.25, Bound::Closed(0.01), 10.0, "s")?,
         shadow_warn_rad: num("shadow_warn_rad", &s.shadow_warn_rad, 0.02, Bound::Open(0.0), 10.0, "rad")?,
+        guard_horizon_s: num("guard_horizon_s", &s.guard_horizon_s, 0.0, Bound::Closed(0.0), 2.0, "s")?,
     })
 }
 

@@ -100,6 +100,8 @@ raw_section!(
         shadow_window_s: f64,
         /// rad, the shadow model's RMS residual that warns
         shadow_warn_rad: f64,
+        /// s, the predictive guard's horizon (0: off)
+        guard_horizon_s: f64,
     }
 );
 

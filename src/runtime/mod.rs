@@ -31,6 +31,7 @@ mod command;
 pub mod config;
 pub mod credit;
 pub mod estop;
+pub mod guard;
 pub mod realtime;
 pub mod safety;
 pub mod session;

@@ -146,6 +146,7 @@ mod tests {
             rms_window_s: 1.0,
             shadow_window_s: 0.25,
             shadow_warn_rad: 0.02,
+            guard_horizon_s: 0.0,
         }
     }
 

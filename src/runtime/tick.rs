@@ -57,6 +57,8 @@ pub struct Runner {
     pub(super) shadow: super::shadow::Shadow,
     /// The command in force over the last period (`None`: the motor was not enabled).
     pub(super) in_force: Option<MotorCommand>,
+    /// The predictive guard (`None`: `safety.guard_horizon_s` = 0).
+    pub(super) guard: Option<super::guard::Guard>,
     pub(super) stop: Option<StopSequence>,
     pub(super) thermal: ThermalEstimate,
     pub(super) disable_after_exchange: bool,
@@ -113,6 +115,14 @@ impl Runner {
                 cfg.limits.shadow_warn_rad,
             ),
             in_force: None,
+            guard: super::guard::Guard::new(
+                cfg.params,
+                cfg.peak_torque_nm,
+                cfg.period_s,
+                cfg.limits.guard_horizon_s,
+                cfg.limits.max_velocity_rad_s,
+                cfg.limits.max_position_rad,
+            ),
             overruns_in_row: 0,
             tick: 0,
             run_start_tick: 0,
@@ -171,6 +181,7 @@ impl Runner {
         self.check_thermal(reply.as_ref());
         let next = self.next_command(reply.is_some());
         self.pending = self.cfg.envelope.shape(&next, self.last.pos_rad, self.last.vel_rad_s, self.missed);
+        self.check_prediction(reply.is_some());
         let sample = self.sample(timing);
         self.tick += 1;
         Flow::Continue(sample)
@@ -363,6 +374,29 @@ impl Runner {
             motor_error_code: m.error_code,
             shadow_residual_rad: self.shadow.residual_rad(),
             shadow_rms_rad: self.shadow.rms_rad(),
+        }
+    }
+
+    /// The predictive guard on the command about to be sent (running, with a fresh reply).
+    fn check_prediction(&mut self, have_reply: bool) {
+        if !(have_reply && self.state.is_running() && self.motor_enabled) {
+            return;
+        }
+        let x = State::new(self.last.pos_rad, self.last.vel_rad_s);
+        if let Some(p) = self.guard.as_ref().and_then(|g| g.check(&x, &self.pending)) {
+            self.trip(Fault::PredictedLimit);
+            let l = self.cfg.limits;
+            self.log(EventKind::TripState(
+                p.state.theta_rad,
+                p.state.omega_rad_s,
+                format!(
+                    "predicted {:.3} s ahead: |θ̇| ≤ {} rad/s, |θ| ≤ {:.4} rad",
+                    p.ahead_s, l.max_velocity_rad_s, l.max_position_rad
+                ),
+            ));
+            // the trip replaced the command with zero and started the stop sequence
+            let next = self.next_command(true);
+            self.pending = self.cfg.envelope.shape(&next, self.last.pos_rad, self.last.vel_rad_s, self.missed);
         }
     }
 

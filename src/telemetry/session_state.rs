@@ -40,13 +40,15 @@ pub enum Fault {
     /// A recording sink failed mid-session (disk full, file size limit, I/O error): a session
     /// whose record is lost is stopped.
     Recording,
+    /// The predictive guard saw a velocity or position limit crossed within its horizon.
+    PredictedLimit,
 }
 
 impl Fault {
     /// Every cause once (variants with a payload with payload 0), in declaration order: the
     /// names scenarios accept come from here, so a new cause is accepted without editing a
     /// table elsewhere. `Fault::position` does not compile until a new variant is listed.
-    pub const ALL: [Fault; 12] = [
+    pub const ALL: [Fault; 13] = [
         Fault::EStop,
         Fault::VelocityLimit,
         Fault::PositionLimit,
@@ -59,6 +61,7 @@ impl Fault {
         Fault::Panic,
         Fault::Thermal,
         Fault::Recording,
+        Fault::PredictedLimit,
     ];
 
     /// The index of this cause in [`Fault::ALL`] (used by the test that checks the list).
@@ -77,6 +80,7 @@ impl Fault {
             Fault::Panic => 9,
             Fault::Thermal => 10,
             Fault::Recording => 11,
+            Fault::PredictedLimit => 12,
         }
     }
 
@@ -100,6 +104,7 @@ impl Fault {
             Fault::Panic => "panic",
             Fault::Thermal => "thermal",
             Fault::Recording => "recording",
+            Fault::PredictedLimit => "predicted_limit",
         }
     }
 }

@@ -70,3 +70,26 @@ fn paced(rate_hz: f64, seconds: f64) -> LoopStats {
 fn fast_session_1000_ticks(b: Bencher) {
     b.bench(|| session(1000.0, 1000, true));
 }
+
+/// One predictive-guard check (0.3 s at 200 Hz: 60 RK4 steps of the MIT law) on a safe state.
+#[divan::bench]
+fn guard_check(b: Bencher) {
+    use pendulum::actuator::MotorCommand;
+    use pendulum::runtime::guard::Guard;
+    let p = Profile::builtin_sim(&[]).unwrap();
+    let g = Guard::new(p.pendulum, 12.0, 0.005, 0.3, 20.0, 11.0).unwrap();
+    let cmd = MotorCommand::torque(1.0);
+    b.bench(|| g.check(divan::black_box(&State::new(0.5, 1.0)), divan::black_box(&cmd)));
+}
+
+/// One shadow-model update (one RK4 step of the MIT law and the residual).
+#[divan::bench]
+fn shadow_update(b: Bencher) {
+    use pendulum::actuator::MotorCommand;
+    use pendulum::runtime::shadow::Shadow;
+    let p = Profile::builtin_sim(&[]).unwrap();
+    let mut s = Shadow::new(p.pendulum, 12.0, 0.005, 0.25, 0.02);
+    let cmd = MotorCommand::torque(1.0);
+    let x = State::new(0.5, 1.0);
+    b.bench_local(|| s.update(Some(divan::black_box(&x)), Some(divan::black_box(&cmd))));
+}

@@ -678,3 +678,31 @@ fn simulated_noise_is_seeded_and_a_balanced_unpowered_pendulum_falls() {
     let bad = Profile::builtin_sim(&["sim.noise_pos_rad=-1".parse().unwrap()]).unwrap_err().to_string();
     assert!(bad.contains("'sim.noise_pos_rad' = -1"), "{bad}");
 }
+
+/// The predictive guard trips a run bound for the velocity limit before the plain limit
+/// does, and leaves a clean energy-shaping + LQR swing-up alone.
+#[test]
+fn the_predictive_guard_trips_ahead_of_the_limit_and_not_a_clean_swing_up() {
+    let es = || pendulum::controllers::build_controller("energy-shaping", &profile(&[])).unwrap().0;
+    let plain = profile(&["safety.max_velocity_rad_s=3.0"]);
+    let guarded = profile(&["safety.max_velocity_rad_s=3.0", "safety.guard_horizon_s=0.3"]);
+    let a = run(&plain, State::DOWN, es(), FaultPlan::default(), None, basic(4000));
+    let b = run(&guarded, State::DOWN, es(), FaultPlan::default(), None, basic(4000));
+    assert_eq!(a.report.fault, Some(Fault::VelocityLimit));
+    assert_eq!(b.report.fault, Some(Fault::PredictedLimit), "{:?}", b.report.events);
+    let (ta, tb) = (trip_tick(&a), trip_tick(&b));
+    assert!(tb < ta, "the guard trips first: tick {tb} vs {ta}");
+    let peak = |r: &Run| r.samples.iter().fold(0.0_f64, |m, s| m.max(s.vel_rad_s.abs()));
+    assert!(peak(&b) < 3.0, "guarded, the velocity never reaches the limit: {}", peak(&b));
+    assert!(
+        b.report.events.iter().any(|e| matches!(&e.kind, EventKind::TripState(_, _, why) if why.contains("predicted")))
+    );
+    assert_safe_stop(&b, Fault::PredictedLimit);
+    // a clean swing-up and balance with the default limits and the guard on
+    let esl = pendulum::controllers::build_controller("energy-shaping-lqr", &profile(&[])).unwrap().0;
+    let clean =
+        run(&profile(&["safety.guard_horizon_s=0.3"]), State::DOWN, esl, FaultPlan::default(), None, basic(3000));
+    assert_eq!(clean.report.fault, None, "{:?}", clean.report.events);
+    let last = clean.samples.last().unwrap();
+    assert!((last.pos_rad - PI).abs() < 0.1, "it swung up: {}", last.pos_rad);
+}
