@@ -6,6 +6,7 @@
 
 pub mod check;
 pub mod error;
+pub mod estimation;
 pub mod overrides;
 pub mod profile;
 pub mod raw;
@@ -13,6 +14,7 @@ pub mod source;
 pub mod virtual_section;
 
 pub use error::ConfigError;
+pub use estimation::Estimation;
 pub use overrides::Override;
 pub use profile::{
     BUILTIN_SIM_PROFILE, ConsoleConfig, LoopConfig, MotorBackend, MotorConfig, Profile, RecordingConfig, SafetyLimits,

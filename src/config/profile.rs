@@ -196,6 +196,8 @@ pub struct Profile {
     /// The firmware emulator of the virtual backend.
     #[serde(rename = "virtual")]
     pub virtual_: super::virtual_section::VirtualConfig,
+    /// The controllers' velocity estimate.
+    pub estimation: super::estimation::Estimation,
     /// Recording.
     pub recording: RecordingConfig,
     /// Console.
@@ -323,6 +325,7 @@ fn validate(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<Profile, ConfigError> {
     let safety = validate_safety(ctx, raw, motor_spec)?;
     let sim = validate_sim(ctx, raw, &pendulum)?;
     let virtual_ = super::virtual_section::validate_virtual(ctx, &raw.virtual_)?;
+    let estimation = super::estimation::validate_estimation(ctx, &raw.estimation)?;
     validate_gains(
         ctx,
         raw,
@@ -341,6 +344,7 @@ fn validate(ctx: &Ctx<'_>, raw: &RawProfile) -> Result<Profile, ConfigError> {
         safety,
         sim,
         virtual_,
+        estimation,
         recording: RecordingConfig {
             directory: raw.recording.directory.as_ref().map_or_else(|| "recordings".into(), |d| d.get_ref().into()),
         },

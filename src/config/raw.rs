@@ -162,6 +162,26 @@ raw_section!(
 );
 
 raw_section!(
+    /// `[estimation]`: the controllers' velocity estimate.
+    RawEstimation {
+        /// "raw", "running_mean", "lowpass" or "kalman"
+        velocity: String,
+        /// running mean: replies averaged
+        window: i64,
+        /// lowpass: cut-off, Hz
+        cutoff_hz: f64,
+        /// kalman: process noise of θ, rad²/s
+        kalman_q_pos: f64,
+        /// kalman: process noise of θ̇, rad²/s³
+        kalman_q_vel: f64,
+        /// kalman: measurement σ of θ, rad
+        kalman_r_pos: f64,
+        /// kalman: measurement σ of θ̇, rad/s
+        kalman_r_vel: f64,
+    }
+);
+
+raw_section!(
     /// `[console]`.
     RawConsole {
         /// s a controller build may take before the console gives up on it
@@ -205,6 +225,9 @@ pub struct RawProfile {
     /// `[virtual]`
     #[serde(default, rename = "virtual")]
     pub virtual_: RawVirtual,
+    /// `[estimation]`
+    #[serde(default)]
+    pub estimation: RawEstimation,
     /// `[recording]`
     #[serde(default)]
     pub recording: RawRecording,
@@ -233,6 +256,7 @@ impl RawProfile {
         add("safety", self.safety.merge(other.safety));
         add("sim", self.sim.merge(other.sim));
         add("virtual", self.virtual_.merge(other.virtual_));
+        add("estimation", self.estimation.merge(other.estimation));
         add("console", self.console.merge(other.console));
         add("recording", self.recording.merge(other.recording));
         set

@@ -3,7 +3,7 @@
 //! ```text
 //! time,position,velocity,torque,des_position,des_velocity,des_torque,kp,kd,energy,
 //! state,fault,controller,tick,period_error,compute,round_trip,missed_replies,motor_enabled,
-//! shadow_residual,shadow_rms
+//! shadow_residual,shadow_rms,vel_filt
 //! ```
 //! Numbers are written like numpy's `%.18e` ([`crate::traj::write_e18`]), so the reference's
 //! plotting code (pandas/numpy, by column name) reads the first four columns unchanged. Rows
@@ -20,7 +20,7 @@ use std::path::Path;
 
 /// The header line (without the newline).
 pub const HEADER: &str = "time,position,velocity,torque,des_position,des_velocity,des_torque,kp,kd,energy,\
-state,fault,controller,tick,period_error,compute,round_trip,missed_replies,motor_enabled,shadow_residual,shadow_rms";
+state,fault,controller,tick,period_error,compute,round_trip,missed_replies,motor_enabled,shadow_residual,shadow_rms,vel_filt";
 
 /// An incrementally written recording CSV.
 pub struct CsvSink {
@@ -95,6 +95,8 @@ pub fn format_row(line: &mut String, t: &Telemetry) {
     let _ = write_e18(line, t.shadow_residual_rad);
     line.push(',');
     let _ = write_e18(line, t.shadow_rms_rad);
+    line.push(',');
+    let _ = write_e18(line, t.vel_est_rad_s);
 }
 
 #[cfg(test)]

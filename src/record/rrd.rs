@@ -35,7 +35,7 @@ pub const MAX_BYTES_IN_FLIGHT: u64 = 16 << 20;
 /// Reads one scalar from a sample.
 type Getter = fn(&Telemetry) -> f64;
 
-const SERIES: [(&str, Getter); 12] = [
+const SERIES: [(&str, Getter); 13] = [
     ("state/theta", |t| t.pos_rad),
     ("state/omega", |t| t.vel_rad_s),
     ("desired/theta", |t| t.des_pos_rad),
@@ -48,6 +48,7 @@ const SERIES: [(&str, Getter); 12] = [
     ("timing/round_trip", |t| t.round_trip_s),
     ("shadow/residual", |t| t.shadow_residual_rad),
     ("shadow/rms", |t| t.shadow_rms_rad),
+    ("state/omega_estimate", |t| t.vel_est_rad_s),
 ];
 
 /// Draw the pendulum at most this often (session time), s.

@@ -28,6 +28,8 @@ pub struct SessionConfig {
     pub realtime: bool,
     /// The motor's peak torque (the shadow model's firmware clamp), N·m.
     pub peak_torque_nm: f64,
+    /// The controllers' velocity estimate.
+    pub estimation: crate::config::Estimation,
 }
 
 impl SessionConfig {
@@ -43,6 +45,7 @@ impl SessionConfig {
             max_ticks: None,
             realtime: profile.loop_.realtime,
             peak_torque_nm: profile.motor_spec().map_or(profile.torque_limit.nm(), |s| s.peak_torque_nm),
+            estimation: profile.estimation,
         }
     }
 

@@ -30,6 +30,7 @@ pub mod clock;
 mod command;
 pub mod config;
 pub mod credit;
+pub mod estimate;
 pub mod estop;
 pub mod guard;
 pub mod realtime;

@@ -59,6 +59,10 @@ pub struct Runner {
     pub(super) in_force: Option<MotorCommand>,
     /// The predictive guard (`None`: `safety.guard_horizon_s` = 0).
     pub(super) guard: Option<super::guard::Guard>,
+    /// The controllers' velocity estimate (`[estimation]`).
+    pub(super) estimator: super::estimate::Estimator,
+    /// Its latest value, rad/s.
+    pub(super) vel_est_rad_s: f64,
     pub(super) stop: Option<StopSequence>,
     pub(super) thermal: ThermalEstimate,
     pub(super) disable_after_exchange: bool,
@@ -115,6 +119,8 @@ impl Runner {
                 cfg.limits.shadow_warn_rad,
             ),
             in_force: None,
+            estimator: super::estimate::Estimator::new(cfg.estimation, cfg.params, cfg.peak_torque_nm, cfg.period_s),
+            vel_est_rad_s: 0.0,
             guard: super::guard::Guard::new(
                 cfg.params,
                 cfg.peak_torque_nm,
@@ -169,6 +175,7 @@ impl Runner {
         if let Some(rms) = self.shadow.update(measured.as_ref(), self.in_force.as_ref()) {
             self.log(EventKind::ShadowWarning(rms, self.cfg.limits.shadow_warn_rad));
         }
+        self.vel_est_rad_s = self.estimator.update(measured.as_ref(), self.in_force.as_ref());
         self.in_force = if was_enabled { self.last_sent } else { None };
         if self.disable_after_exchange {
             self.disable_after_exchange = false;
@@ -303,7 +310,8 @@ impl Runner {
     }
 
     fn run_controller(&mut self) -> MotorCommand {
-        let x = State::new(self.last.pos_rad, self.last.vel_rad_s);
+        // the controllers see the estimated velocity (`[estimation]`; `raw` is the reply's)
+        let x = State::new(self.last.pos_rad, self.vel_est_rad_s);
         if self.reset_controller {
             self.reset_controller = false;
             self.run_start_tick = self.tick;
@@ -372,6 +380,7 @@ impl Runner {
             link: self.motor.link_stats(),
             temperature_c: m.temperature_c,
             motor_error_code: m.error_code,
+            vel_est_rad_s: self.vel_est_rad_s,
             shadow_residual_rad: self.shadow.residual_rad(),
             shadow_rms_rad: self.shadow.rms_rad(),
         }

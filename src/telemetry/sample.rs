@@ -48,6 +48,8 @@ pub struct Telemetry {
     pub temperature_c: Option<f64>,
     /// The motor's error code, where its reply carries it (8-byte replies).
     pub motor_error_code: Option<u8>,
+    /// The controllers' velocity estimate (`[estimation]`; the reply's with `raw`), rad/s.
+    pub vel_est_rad_s: f64,
     /// The shadow model's residual θ − θ̂, rad (`runtime::shadow`).
     pub shadow_residual_rad: f64,
     /// Its RMS over the last windows, rad.

@@ -93,3 +93,17 @@ fn shadow_update(b: Bencher) {
     let x = State::new(0.5, 1.0);
     b.bench_local(|| s.update(Some(divan::black_box(&x)), Some(divan::black_box(&cmd))));
 }
+
+/// One Kalman-filter velocity estimate (predict with the MIT law, update with θ and θ̇).
+#[divan::bench]
+fn estimate_kalman(b: Bencher) {
+    use pendulum::actuator::MotorCommand;
+    use pendulum::config::Estimation;
+    use pendulum::runtime::estimate::Estimator;
+    let p = Profile::builtin_sim(&[]).unwrap();
+    let kind = Estimation::Kalman { q_pos: 1e-6, q_vel: 1e-2, r_pos: 0.001, r_vel: 0.05 };
+    let mut e = Estimator::new(kind, p.pendulum, 12.0, 0.005);
+    let cmd = MotorCommand::torque(1.0);
+    let x = State::new(0.5, 1.0);
+    b.bench_local(|| e.update(Some(divan::black_box(&x)), Some(divan::black_box(&cmd))));
+}

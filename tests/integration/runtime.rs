@@ -706,3 +706,47 @@ fn the_predictive_guard_trips_ahead_of_the_limit_and_not_a_clean_swing_up() {
     let last = clean.samples.last().unwrap();
     assert!((last.pos_rad - PI).abs() < 0.1, "it swung up: {}", last.pos_rad);
 }
+
+/// `[estimation]`: the controllers see the estimate, the recording keeps both. The running
+/// mean is the reference motor loop's (the previous 10 replies, not the current one); a
+/// Kalman filter swings up and balances on a noisy velocity.
+#[test]
+fn online_velocity_estimates_are_recorded_beside_the_raw_reply() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("s.csv");
+    let noisy = ["--set", "sim.noise_vel_rad_s=0.05", "--set", "sim.noise_pos_rad=0.001"];
+    let run = |est: &str| {
+        let set = format!("estimation.velocity={est}");
+        let mut args = vec!["run", "--controller", "energy-shaping-lqr", "--duration", "8", "--fast", "--set", &set];
+        args.extend(noisy);
+        args.extend(["--csv", csv.to_str().unwrap(), "--json", "-"]);
+        let o = Proc::new(env!("CARGO_BIN_EXE_pendulum")).args(&args).output().unwrap();
+        assert!(o.status.success(), "{est}: {}", String::from_utf8_lossy(&o.stderr));
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let rows = pendulum::record::RecordingReader::open(&csv).unwrap().map(Result::unwrap).collect::<Vec<_>>();
+        (j, rows, std::fs::read_to_string(&csv).unwrap())
+    };
+    let (_, _, text) = run("running_mean");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (iv, ie) =
+        (header.iter().position(|h| *h == "velocity").unwrap(), header.iter().position(|h| *h == "vel_filt").unwrap());
+    let rows: Vec<(f64, f64)> = lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[iv].parse().unwrap(), f[ie].parse().unwrap())
+        })
+        .collect();
+    for i in 11..rows.len() - 1 {
+        let mean = rows[i - 10..i].iter().map(|r| r.0).sum::<f64>() / 10.0;
+        assert!(
+            (rows[i].1 - mean).abs() < 1e-12,
+            "row {i}: vel_filt {} vs the mean of the previous 10 {mean}",
+            rows[i].1
+        );
+    }
+    let (j, _, _) = run("kalman");
+    assert!(j["fault"].is_null(), "{j}");
+    let fin = j["final_state"][0].as_f64().unwrap();
+    assert!((fin - PI).abs() < 0.1, "the Kalman-fed swing-up balances: {fin}");
+}
