@@ -43,6 +43,12 @@ pub struct RecordedRow {
     pub controller: Option<String>,
     /// Tick number.
     pub tick: Option<u64>,
+    /// The command's kp, N·m/rad.
+    pub kp: Option<f64>,
+    /// The command's kd, N·m·s/rad.
+    pub kd: Option<f64>,
+    /// The motor was enabled after this tick.
+    pub motor_enabled: Option<bool>,
 }
 
 const REQUIRED: [(&[&str], &str); 4] = [
@@ -51,8 +57,19 @@ const REQUIRED: [(&[&str], &str); 4] = [
     (&["velocity", "vel"], "velocity"),
     (&["torque", "tau"], "torque"),
 ];
-const OPTIONAL: [&str; 8] =
-    ["des_position", "des_velocity", "des_torque", "energy", "state", "fault", "controller", "tick"];
+const OPTIONAL: [&str; 11] = [
+    "des_position",
+    "des_velocity",
+    "des_torque",
+    "energy",
+    "state",
+    "fault",
+    "controller",
+    "tick",
+    "kp",
+    "kd",
+    "motor_enabled",
+];
 
 /// A streaming reader of a recording CSV.
 pub struct RecordingReader {
@@ -61,7 +78,7 @@ pub struct RecordingReader {
     line_no: u64,
     buf: String,
     required: [usize; 4],
-    optional: [Option<usize>; 8],
+    optional: [Option<usize>; OPTIONAL.len()],
     n_fields: usize,
     names: Vec<String>,
     last_time_s: Option<f64>,
@@ -80,7 +97,7 @@ impl RecordingReader {
             line_no: 0,
             buf: String::new(),
             required: [0; 4],
-            optional: [None; 8],
+            optional: [None; OPTIONAL.len()],
             n_fields: 0,
             names: Vec::new(),
             last_time_s: None,
@@ -176,6 +193,9 @@ impl RecordingReader {
             fault: opt_text(5),
             controller: opt_text(6),
             tick: opt_num(7)?.map(|t| t as u64),
+            kp: opt_num(8)?,
+            kd: opt_num(9)?,
+            motor_enabled: opt_num(10)?.map(|v| v != 0.0),
         };
         self.last_time_s = Some(time_s);
         Ok(Some(row))

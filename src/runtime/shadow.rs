@@ -39,6 +39,7 @@ pub struct Shadow {
     next_end: usize,
     rms_rad: f64,
     warned: bool,
+    windows: u64,
 }
 
 impl Shadow {
@@ -58,12 +59,18 @@ impl Shadow {
             next_end: 0,
             rms_rad: 0.0,
             warned: false,
+            windows: 0,
         }
     }
 
     /// The latest residual θ − θ̂, rad.
     pub fn residual_rad(&self) -> f64 {
         self.residual_rad
+    }
+
+    /// Comparison windows completed.
+    pub fn windows(&self) -> u64 {
+        self.windows
     }
 
     /// The RMS of the last window-end residuals, rad.
@@ -91,6 +98,7 @@ impl Shadow {
             self.x_hat = Some(next);
             return None;
         }
+        self.windows += 1;
         self.ends[self.next_end] = self.residual_rad;
         self.next_end = (self.next_end + 1) % SHADOW_WINDOWS;
         self.n_ends = (self.n_ends + 1).min(SHADOW_WINDOWS);

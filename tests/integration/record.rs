@@ -308,3 +308,39 @@ fn a_virtual_session_records_its_preflight_preset_and_software() {
         ],
     );
 }
+
+/// `pendulum replay --model`: a recording made on a 20 % heavier pendulum fails the profile's
+/// shadow model and matches a profile with the right mass; a matched recording matches.
+#[test]
+fn replay_checks_a_recording_against_a_profiles_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let (heavy, ok) = (dir.path().join("heavy.csv"), dir.path().join("ok.csv"));
+    for (csv, set) in [(&heavy, "sim.mass_kg=0.6875"), (&ok, "sim.seed=0")] {
+        let o = pendulum(&[
+            "run",
+            "--controller",
+            "energy-shaping-lqr",
+            "--duration",
+            "5",
+            "--fast",
+            "--set",
+            set,
+            "--csv",
+            csv.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+    }
+    let check = |csv: &Path, set: &[&str]| -> serde_json::Value {
+        let mut args = vec!["replay", csv.to_str().unwrap(), "--model", "--json", "-"];
+        args.extend_from_slice(set);
+        let o = pendulum(&args);
+        assert!(o.status.success(), "{}", text(&o));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()["model"].clone()
+    };
+    let m = check(&heavy, &[]);
+    assert!(m["max_rms_rad"].as_f64().unwrap() > 0.02 && !m["warned_at_s"].is_null(), "{m}");
+    let m = check(&heavy, &["--set", "pendulum.mass_kg=0.6875"]);
+    assert!(m["max_rms_rad"].as_f64().unwrap() < 0.005 && m["warned_at_s"].is_null(), "{m}");
+    let m = check(&ok, &[]);
+    assert!(m["max_rms_rad"].as_f64().unwrap() < 0.005 && m["windows"].as_u64().unwrap() >= 19, "{m}");
+}
