@@ -128,7 +128,7 @@ raw_section!(
         disturbance_nm: f64,
         /// seed of the noise and disturbance stream
         seed: i64,
-        /// the simulated pendulum's mass if it differs from [pendulum] (model mismatch), kg
+        /// the simulated pendulum's mass if it differs from `[pendulum]` (model mismatch), kg
         mass_kg: f64,
         /// the simulated pendulum's damping if it differs, N·m·s/rad
         damping_nms: f64,
