@@ -128,6 +128,8 @@ pub struct AppState {
     pub tracking: Series,
     /// Loop timing history: start lateness, µs.
     pub timing: Series,
+    /// The shadow model's residual history, rad.
+    pub shadow: Series,
     /// What the upper chart shows.
     pub channel: Channel,
     /// The charts' time window, s.
@@ -228,6 +230,8 @@ pub enum Channel {
     Tracking,
     /// The loop's start lateness, µs.
     Timing,
+    /// The shadow model's residual θ − θ̂, rad.
+    Shadow,
 }
 
 impl Channel {
@@ -238,7 +242,8 @@ impl Channel {
             Channel::Velocity => Channel::Energy,
             Channel::Energy => Channel::Tracking,
             Channel::Tracking => Channel::Timing,
-            Channel::Timing => Channel::Angle,
+            Channel::Timing => Channel::Shadow,
+            Channel::Shadow => Channel::Angle,
         }
     }
     /// The chart's title.
@@ -249,6 +254,7 @@ impl Channel {
             Channel::Energy => "E [J]",
             Channel::Tracking => "θ − θ_des [rad]",
             Channel::Timing => "loop lateness [µs]",
+            Channel::Shadow => "model residual θ − θ̂ [rad]",
         }
     }
 }
@@ -276,6 +282,7 @@ impl AppState {
             energy: Series::new(HISTORY_S, 2048),
             tracking: Series::new(HISTORY_S, 2048),
             timing: Series::new(HISTORY_S, 2048),
+            shadow: Series::new(HISTORY_S, 2048),
             channel: Channel::Angle,
             window_s: 10.0,
             paused: false,

@@ -127,6 +127,7 @@ fn on_tick(s: &mut AppState, t: Telemetry, stats: LoopStats) {
     s.tracking
         .push(t.time_s, if t.kp > 0.0 || t.des_pos_rad != 0.0 { wrap_pi(t.pos_rad - t.des_pos_rad) } else { 0.0 });
     s.timing.push(t.time_s, t.period_error_s * 1e6);
+    s.shadow.push(t.time_s, t.shadow_residual_rad);
     if s.phase.len() == 300 {
         s.phase.pop_front();
     }

@@ -51,6 +51,7 @@ fn angle_chart(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
             Channel::Velocity => (&s.velocity, t.angle()),
             Channel::Energy => (&s.energy, t.angle()),
             Channel::Tracking => (&s.tracking, t.angle()),
+            Channel::Shadow => (&s.shadow, t.angle()),
             _ => (&s.timing, t.dim()),
         };
         let pts = series.points_within(w);

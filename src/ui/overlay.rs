@@ -41,7 +41,7 @@ pub fn help(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         (
             &*k(Binding::Channel),
             format!(
-                "/ {} / {}: chart signal (θ, θ̇, E, tracking, timing) / window / pause",
+                "/ {} / {}: chart signal (θ, θ̇, E, tracking, timing, model residual) / window / pause",
                 k(Binding::Window),
                 k(Binding::Pause)
             ),
