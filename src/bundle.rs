@@ -15,7 +15,7 @@ use std::path::{Component, Path, PathBuf};
 pub const BUNDLE_ROOT: &str = "<bundled>";
 
 /// `(repository path, contents)` of every bundled file.
-pub const FILES: [(&str, &str); 40] = [
+pub const FILES: [(&str, &str); 42] = [
     ("controllers/energy-shaping-lqr.toml", include_str!("../controllers/energy-shaping-lqr.toml")),
     ("controllers/energy-shaping.toml", include_str!("../controllers/energy-shaping.toml")),
     ("controllers/gravity-compensation.toml", include_str!("../controllers/gravity-compensation.toml")),
@@ -37,6 +37,7 @@ pub const FILES: [(&str, &str); 40] = [
     ("controllers/pid-ddp.toml", include_str!("../controllers/pid-ddp.toml")),
     ("controllers/pid-dircol.toml", include_str!("../controllers/pid-dircol.toml")),
     ("controllers/pid.toml", include_str!("../controllers/pid.toml")),
+    ("controllers/sysid-excitation.toml", include_str!("../controllers/sysid-excitation.toml")),
     ("controllers/tvlqr-ddp.toml", include_str!("../controllers/tvlqr-ddp.toml")),
     ("controllers/tvlqr-dircol.toml", include_str!("../controllers/tvlqr-dircol.toml")),
     ("controllers/tvlqr-lqr.toml", include_str!("../controllers/tvlqr-lqr.toml")),
@@ -62,6 +63,7 @@ pub const FILES: [(&str, &str); 40] = [
     ("data/reference/trajectories/ilqr.csv", include_str!("../data/reference/trajectories/ilqr.csv")),
     ("data/leaderboard/leaderboard-dircol.csv", include_str!("../data/leaderboard/leaderboard-dircol.csv")),
     ("data/leaderboard/leaderboard-ilqr.csv", include_str!("../data/leaderboard/leaderboard-ilqr.csv")),
+    ("data/sysid/excitation.csv", include_str!("../data/sysid/excitation.csv")),
 ];
 
 /// The user's configuration directory for `kind` (`controllers`, `planners`, `profiles`):

@@ -9,6 +9,7 @@ pub mod console;
 pub mod console_plan;
 pub mod console_tune;
 pub mod controllers;
+pub mod filter;
 pub mod leaderboard;
 pub mod motor;
 pub mod motor_tools;
@@ -20,6 +21,7 @@ pub mod replay;
 pub mod run;
 pub mod script;
 pub mod sim;
+pub mod sysid;
 pub mod virtual_motor;
 
 use clap::{Parser, Subcommand};
@@ -63,6 +65,10 @@ pub enum Command {
     Preflight(preflight::PreflightArgs),
     /// Emulate the AK80-6 and its pendulum on a (v)CAN interface.
     VirtualMotor(virtual_motor::VirtualMotorArgs),
+    /// Filter columns of a trajectory CSV (Butterworth, moving average, Savitzky–Golay, FFT, low-pass).
+    Filter(filter::FilterArgs),
+    /// Identify J, m·cₓ, friction and torque offset from a recording (the reference's model).
+    Sysid(sysid::SysidArgs),
 }
 
 /// Parse arguments, run, and map errors to exit codes (2: bad input, 1: failure).
@@ -89,6 +95,8 @@ pub fn main() -> ExitCode {
         Some(Command::Motor(a)) => motor::run(&a),
         Some(Command::Preflight(a)) => preflight::run(&a),
         Some(Command::VirtualMotor(a)) => virtual_motor::run(&a),
+        Some(Command::Filter(a)) => filter::run(&a),
+        Some(Command::Sysid(a)) => sysid::run(&a),
         None => console::run(&console::ConsoleArgs::default()),
     };
     match result {

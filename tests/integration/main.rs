@@ -10,6 +10,7 @@ mod closed_loop;
 mod console;
 mod fixtures;
 mod golden;
+mod ident;
 mod inputs;
 mod layering;
 mod planners;
