@@ -37,7 +37,7 @@ pub struct SysidArgs {
     /// Write the parameters, standard errors and fit quality as JSON (`-`: stdout).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Write a [pendulum] profile section with the identified parameters (`-`: stdout).
+    /// Write a `[pendulum]` profile section with the identified parameters (`-`: stdout).
     #[arg(long, value_name = "FILE.toml")]
     pub profile_out: Option<PathBuf>,
     /// The regressor's velocity: gradient (the reference's: the position differentiated,

@@ -1,7 +1,7 @@
 //! Filters and system identification, the reference's `utilities/filters/` and
 //! `model/system_identification.py` (docs/identification.md).
 //!
-//! * filters — [`filtfilt`] (zero-phase, scipy's odd padding) of [`butterworth`] designs
+//! * filters — [`filtfilt()`] (zero-phase, scipy's odd padding) of [`butterworth`] designs
 //!   (`scipy.signal.butter`) on [`iir`] (`lfilter`, `lfilter_zi`); [`lowpass`] (first-order,
 //!   causal); [`moving_average`] (valid and real-time forms); [`savgol`] (Savitzky–Golay,
 //!   `mode='nearest'`); [`spectral`] thresholds on the [`fft`]; [`method`] picks one by name;
