@@ -7,7 +7,7 @@
 //! | layer | modules |
 //! |---|---|
 //! | leaves | [`bundle`] (the files the binary carries), [`rng`] (numpy's legacy random streams), [`plant`] (model, integrators), [`traj`] (trajectory files), [`actuator`] (the motor contract, motor variants, the clamp and the torque bound), [`telemetry`] (what the loop publishes), [`config`] (the configuration toolkit and the profile) |
-//! | core | [`ident`] (filters and system identification), [`planners`], [`controllers`] (with their presets), [`sim`] (the offline simulator) |
+//! | core | [`ident`] (filters and system identification), [`planners`], [`controllers`] (with their presets), [`sim`] (the offline simulator), [`roa`] (the LQR's region of attraction by sampling) |
 //! | I/O | [`hardware`] (codec, transports, driver, firmware law, emulator, simulated motor), [`record`] (Rerun and CSV sinks, replay) |
 //! | runtime | [`runtime`] (the control thread, clocks, state machine, safety, e-stop) |
 //! | session | [`session`] (choosing and opening the profile's motor, bring-up and pre-flight, recording, planning within limits) |
@@ -26,6 +26,7 @@ pub mod planners;
 pub mod plant;
 pub mod record;
 pub mod rng;
+pub mod roa;
 pub mod runtime;
 pub mod script;
 pub mod session;

@@ -18,6 +18,7 @@ pub mod plan;
 pub mod plot;
 pub mod preflight;
 pub mod replay;
+pub mod roa;
 pub mod run;
 pub mod script;
 pub mod sim;
@@ -69,6 +70,8 @@ pub enum Command {
     Filter(filter::FilterArgs),
     /// Identify J, m·cₓ, friction and torque offset from a recording (the reference's model).
     Sysid(sysid::SysidArgs),
+    /// Region of attraction of an LQR preset by sampling (Najafi's method, as the reference).
+    Roa(roa::RoaArgs),
 }
 
 /// Parse arguments, run, and map errors to exit codes (2: bad input, 1: failure).
@@ -97,6 +100,7 @@ pub fn main() -> ExitCode {
         Some(Command::VirtualMotor(a)) => virtual_motor::run(&a),
         Some(Command::Filter(a)) => filter::run(&a),
         Some(Command::Sysid(a)) => sysid::run(&a),
+        Some(Command::Roa(a)) => roa::run(&a),
         None => console::run(&console::ConsoleArgs::default()),
     };
     match result {

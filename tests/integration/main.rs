@@ -16,6 +16,7 @@ mod layering;
 mod planners;
 mod profiles;
 mod record;
+mod roa;
 mod runtime;
 mod scenarios;
 mod toolkit;

@@ -1,0 +1,152 @@
+//! `pendulum roa PRESET`: the region of attraction {x̄ᵀSx̄ ≤ ρ} of an LQR preset around the top
+//! on the profile's pendulum (`docs/roa.md`), by Najafi's sampling as the reference's
+//! `najafi_based_sampling`; `--verify N` simulates N starts inside and N in the shell
+//! ρ < V ≤ 1.2ρ. `--json FILE|-` writes method, rho, S (row-major), K, solve_time_s, samples.
+
+use super::CliError;
+use super::common::{ProfileArgs, is_stdout};
+use super::paths::{Files, write_json_atomic};
+use crate::controllers::lqr::LqrWeights;
+use crate::controllers::{Preset, PresetSpec, resolve_preset};
+use crate::roa::{self, GOAL_ANGLE_RAD, GOAL_VEL_RAD_S, HOLD_S, VERIFY_DT_S, VERIFY_TF_S};
+use clap::{Args, ValueEnum};
+use serde_json::json;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Estimation method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    /// Najafi's sampling (the reference's `najafi_based_sampling`).
+    Sampling,
+}
+
+/// Arguments of `pendulum roa`.
+#[derive(Debug, Clone, Args)]
+pub struct RoaArgs {
+    /// An `lqr` preset (name or path), or a `combined` preset whose second part is one.
+    pub preset: String,
+    /// Profile and overrides.
+    #[command(flatten)]
+    pub profile: ProfileArgs,
+    /// Method.
+    #[arg(long, value_enum, default_value = "sampling")]
+    pub method: Method,
+    /// Number of samples (≥ 1).
+    #[arg(long, default_value_t = 10_000)]
+    pub samples: usize,
+    /// Seed of numpy's legacy generator (np.random.seed).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    /// Simulate N starts inside the ellipse and N in the shell ρ < V ≤ 1.2ρ.
+    #[arg(long, value_name = "N")]
+    pub verify: Option<usize>,
+    /// Write a JSON summary (`-`: stdout).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+}
+
+/// The LQR weights of a preset: its own, or its `combined` second part's.
+fn lqr_weights(name: &str, depth: u32) -> Result<(LqrWeights, Option<f64>), CliError> {
+    let path = resolve_preset(name, None).map_err(|e| CliError::Input(format!("preset '{name}': {e}")))?;
+    let preset = Preset::load(&path).map_err(|e| CliError::Input(format!("preset '{name}': {e}")))?;
+    match &preset.spec {
+        PresetSpec::Lqr { weights } => Ok((*weights, preset.torque_limit_nm)),
+        PresetSpec::Combined { second, .. } if depth == 0 => {
+            let dir = path.parent().map(std::path::Path::to_path_buf);
+            let second_path = resolve_preset(second, dir.as_deref())
+                .map_err(|e| CliError::Input(format!("preset '{name}': second part '{second}': {e}")))?;
+            let (w, lim) = lqr_weights(&second_path.display().to_string(), 1)
+                .map_err(|e| CliError::Input(format!("preset '{name}' (combined): {e}")))?;
+            Ok((w, lim.or(preset.torque_limit_nm)))
+        }
+        _ => Err(CliError::Input(format!(
+            "preset '{name}' is of kind '{}' (accepted: an 'lqr' preset, or a 'combined' preset whose second part is 'lqr')",
+            preset.kind.as_str()
+        ))),
+    }
+}
+
+/// Run `pendulum roa`.
+pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
+    Files::new().profile(&a.profile).output("--json", a.json.as_deref()).check()?;
+    if a.samples == 0 {
+        return Err(CliError::Input("--samples 0: the number of samples must be ≥ 1".into()));
+    }
+    if a.verify == Some(0) {
+        return Err(CliError::Input("--verify 0: the number of starts must be ≥ 1".into()));
+    }
+    let profile = a.profile.load()?;
+    let (weights, preset_limit) = lqr_weights(&a.preset, 0)?;
+    let limit = profile
+        .torque_limit
+        .lowered(preset_limit)
+        .map_err(|e| CliError::Input(format!("preset '{}': torque_limit_nm {e}", a.preset)))?;
+    let lqr = roa::clipped_lqr(profile.pendulum, limit, weights)
+        .map_err(|e| CliError::Input(format!("preset '{}' on profile '{}': {e}", a.preset, profile.name)))?;
+    let plant = profile.reference_plant();
+    let t0 = Instant::now();
+    let region = roa::najafi(&plant, &lqr, a.samples, a.seed).map_err(CliError::input)?;
+    let solve_time_s = t0.elapsed().as_secs_f64();
+    let s = region.s;
+    let mut report = format!(
+        "region of attraction of '{}' on profile '{}' (τmax {} N·m), sampling, {} samples, seed {}:\n  \
+         rho = {:.10}\n  S = [[{:.10}, {:.10}], [{:.10}, {:.10}]]\n  K = [{:.10}, {:.10}]\n  solve time {:.4} s",
+        a.preset,
+        profile.name,
+        limit.nm(),
+        region.samples,
+        a.seed,
+        region.rho,
+        s[0],
+        s[1],
+        s[2],
+        s[3],
+        region.k[0],
+        region.k[1],
+        solve_time_s
+    );
+    let mut summary = json!({
+        "method": "sampling",
+        "preset": a.preset,
+        "profile": profile.name,
+        "torque_limit_nm": limit.nm(),
+        "seed": a.seed,
+        "rho": region.rho,
+        "S": region.s,
+        "K": region.k,
+        "solve_time_s": solve_time_s,
+        "samples": region.samples,
+    });
+    if let Some(n) = a.verify {
+        let v = roa::verify(&plant, &lqr, &region, n, a.seed.wrapping_add(1)).map_err(CliError::failed)?;
+        report += &format!(
+            "\n  verification ({n} starts each, RK4 dt {VERIFY_DT_S} s, {VERIFY_TF_S} s; goal |wrap(θ−π)| < {GOAL_ANGLE_RAD} rad \
+             and |θ̇| < {GOAL_VEL_RAD_S} rad/s over the last {HOLD_S} s):\n    inside V ≤ ρ: {}/{n} = {:.4}\n    shell ρ < V ≤ 1.2ρ: {}/{n} = {:.4}",
+            v.inside_ok,
+            v.inside_fraction(),
+            v.shell_ok,
+            v.shell_fraction()
+        );
+        summary["verify"] = json!({
+            "starts": n,
+            "seed": a.seed.wrapping_add(1),
+            "dt_s": VERIFY_DT_S,
+            "tf_s": VERIFY_TF_S,
+            "integrator": "rk4",
+            "goal": {"angle_rad": GOAL_ANGLE_RAD, "velocity_rad_s": GOAL_VEL_RAD_S, "hold_s": HOLD_S},
+            "inside_fraction": v.inside_fraction(),
+            "shell_fraction": v.shell_fraction(),
+        });
+    }
+    if let Some(path) = &a.json {
+        write_json_atomic(path, &summary)?;
+    }
+    if a.json.as_deref().is_some_and(is_stdout) {
+        errln!("{report}");
+    } else {
+        outln!("{report}");
+    }
+    Ok(ExitCode::SUCCESS)
+}
