@@ -15,8 +15,9 @@ use std::path::{Component, Path, PathBuf};
 pub const BUNDLE_ROOT: &str = "<bundled>";
 
 /// `(repository path, contents)` of every bundled file.
-pub const FILES: [(&str, &str); 42] = [
+pub const FILES: [(&str, &str); 44] = [
     ("controllers/energy-shaping-lqr.toml", include_str!("../controllers/energy-shaping-lqr.toml")),
+    ("controllers/energy-shaping-roa-lqr.toml", include_str!("../controllers/energy-shaping-roa-lqr.toml")),
     ("controllers/energy-shaping.toml", include_str!("../controllers/energy-shaping.toml")),
     ("controllers/gravity-compensation.toml", include_str!("../controllers/gravity-compensation.toml")),
     ("controllers/ilqr-mpc.toml", include_str!("../controllers/ilqr-mpc.toml")),
@@ -29,6 +30,7 @@ pub const FILES: [(&str, &str); 42] = [
     ("controllers/leaderboard-ilqr-tvlqr-lqr.toml", include_str!("../controllers/leaderboard-ilqr-tvlqr-lqr.toml")),
     ("controllers/leaderboard-ilqr-tvlqr.toml", include_str!("../controllers/leaderboard-ilqr-tvlqr.toml")),
     ("controllers/lqr.toml", include_str!("../controllers/lqr.toml")),
+    ("controllers/lqr-clipped.toml", include_str!("../controllers/lqr-clipped.toml")),
     ("controllers/open-loop-ddp.toml", include_str!("../controllers/open-loop-ddp.toml")),
     ("controllers/open-loop-dircol.toml", include_str!("../controllers/open-loop-dircol.toml")),
     ("controllers/open-loop-lqr.toml", include_str!("../controllers/open-loop-lqr.toml")),

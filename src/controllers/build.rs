@@ -6,7 +6,7 @@
 //! The controller's model is the profile's `[pendulum]`, with the preset's torque limit if
 //! it is lower. The goal is set to the upright [π, 0].
 
-use super::combined::Combined;
+use super::combined::{Combined, Condition};
 use super::energy_shaping::EnergyShaping;
 use super::energy_shaping_lqr::EnergyShapingLqr;
 use super::gravity_compensation::GravityCompensation;
@@ -181,7 +181,27 @@ pub fn build_from_preset(
                 let sp = Preset::load(&resolve_preset(name, dir)?)?;
                 build_from_preset(&sp, &p, limit, depth + 1)
             };
-            Box::new(Combined::new(sub(first)?, sub(second)?, *to_b, *to_a, *compute_both))
+            // an `inside_roa` hand-over takes S from the second part's LQR
+            let fill = |c: Condition| -> Result<Condition, BuildError> {
+                let Condition::InsideRoa { rho, .. } = c else { return Ok(c) };
+                let sp = Preset::load(&resolve_preset(second, dir)?)?;
+                let weights = match &sp.spec {
+                    PresetSpec::Lqr { weights } => *weights,
+                    _ => {
+                        return Err(BuildError::Planner {
+                            preset: preset.name.clone(),
+                            reason: format!(
+                                "'inside_roa' needs an lqr second part ('{second}' is of kind '{}')",
+                                sp.kind.as_str()
+                            ),
+                        });
+                    }
+                };
+                let s = Lqr::new(p, limit.lowered(sp.torque_limit_nm).unwrap_or(limit), weights).map_err(riccati)?.s();
+                Ok(Condition::InsideRoa { rho, s: Some([s[(0, 0)], s[(0, 1)], s[(1, 0)], s[(1, 1)]]) })
+            };
+            let (to_b, to_a) = (fill(*to_b)?, to_a.map(fill).transpose()?);
+            Box::new(Combined::new(sub(first)?, sub(second)?, to_b, to_a, *compute_both))
         }
     };
     c.set_goal(&State::UPRIGHT);

@@ -37,6 +37,16 @@ pub enum Condition {
         /// s
         time_s: f64,
     },
+    /// Inside the LQR's region of attraction: x̄ᵀ·S·x̄ ≤ ρ with x̄ = [wrap(θ − π), θ̇]
+    /// (`pendulum roa` estimates ρ; the preset gives it with its safety factor applied). `S` is
+    /// the second part's LQR cost-to-go, filled in when the preset is built (`None`: not yet —
+    /// never holds).
+    InsideRoa {
+        /// The level ρ after the safety factor.
+        rho: f64,
+        /// S row-major.
+        s: Option<[f64; 4]>,
+    },
 }
 
 impl Condition {
@@ -50,6 +60,10 @@ impl Condition {
             Condition::Near { state, pos_tol_rad, vel_tol_rad_s } => near(state, *pos_tol_rad, *vel_tol_rad_s),
             Condition::Far { state, pos_tol_rad, vel_tol_rad_s } => !near(state, *pos_tol_rad, *vel_tol_rad_s),
             Condition::After { time_s } => m.time_s >= *time_s,
+            Condition::InsideRoa { rho, s } => s.is_some_and(|s| {
+                let (d, v) = (wrap_pi(m.pos_rad - std::f64::consts::PI), m.vel_rad_s);
+                s[0] * d * d + (s[1] + s[2]) * d * v + s[3] * v * v <= *rho
+            }),
         }
     }
 }

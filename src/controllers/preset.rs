@@ -23,6 +23,8 @@ struct RawCondition {
     pos_tol_rad: Option<Field<f64>>,
     vel_tol_rad_s: Option<Field<f64>>,
     time_s: Option<Field<f64>>,
+    rho: Option<Field<f64>>,
+    rho_factor: Option<Field<f64>>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -344,7 +346,7 @@ fn pid_gains(loc: &Loc<'_>, raw: &RawPreset) -> Result<PidGains, ConfigError> {
 
 fn condition(loc: &Loc<'_>, section: &str, c: &RawCondition) -> Result<Condition, ConfigError> {
     let field = format!("{section}.when");
-    let when = required(loc, &field, &c.when, "\"near\", \"far\" or \"after\"")?;
+    let when = required(loc, &field, &c.when, "\"near\", \"far\", \"after\" or \"inside_roa\"")?;
     let tol = |name: &str, f: &Option<Field<f64>>, default: f64| {
         f.as_ref().map_or(Ok(default), |f| {
             number(loc, &format!("{section}.{name}"), f, Bound::Open(0.0), Bound::Closed(100.0), "")
@@ -363,7 +365,20 @@ fn condition(loc: &Loc<'_>, section: &str, c: &RawCondition) -> Result<Condition
                 time_s: number(loc, &format!("{section}.time_s"), t, Bound::Closed(0.0), Bound::Closed(1e9), "s")?,
             })
         }
-        _ => Err(invalid(loc, &field, when, "is not a condition (accepted: \"near\", \"far\", \"after\")".into())),
+        "inside_roa" => {
+            let r = required(loc, &format!("{section}.rho"), &c.rho, "the level ρ from `pendulum roa`")?;
+            let rho = number(loc, &format!("{section}.rho"), r, Bound::Open(0.0), Bound::Closed(1e6), "")?;
+            let factor = c.rho_factor.as_ref().map_or(Ok(0.8), |f| {
+                number(loc, &format!("{section}.rho_factor"), f, Bound::Open(0.0), Bound::Closed(1.0), "")
+            })?;
+            Ok(Condition::InsideRoa { rho: rho * factor, s: None })
+        }
+        _ => Err(invalid(
+            loc,
+            &field,
+            when,
+            "is not a condition (accepted: \"near\", \"far\", \"after\", \"inside_roa\")".into(),
+        )),
     }
 }
 

@@ -136,3 +136,71 @@ fn ilqr_mpc_swings_up_and_holds_with_the_benchmark_parameters() {
         assert!(r.max_abs_torque_nm() <= 2.5);
     }
 }
+
+/// The RoA-gated hand-over: energy shaping hands over to LQR only inside 0.8·ρ of the LQR's
+/// estimated region of attraction (`pendulum roa`), and the swing-up balances.
+#[test]
+fn the_roa_gated_hand_over_happens_inside_the_ellipse_and_balances() {
+    use pendulum::controllers::build_controller;
+    use pendulum::controllers::lqr::{Lqr, LqrWeights};
+    use pendulum::plant::{Scheme, State, wrap_pi};
+    use pendulum::sim::{NoHooks, SimSpec, simulate};
+    use std::f64::consts::PI;
+    let profile = pendulum::config::Profile::builtin_sim(&[]).unwrap();
+    let (mut c, _) = build_controller("energy-shaping-roa-lqr", &profile).unwrap();
+    let spec = SimSpec { t0_s: 0.0, tf_s: 12.0, dt_s: 0.005, integrator: Scheme::Rk4 };
+    let r = simulate(&profile.reference_plant(), State::DOWN, &spec, c.as_mut(), &mut NoHooks).unwrap();
+    let s = Lqr::new(profile.pendulum, profile.torque_limit, LqrWeights::default()).unwrap().s();
+    let v = |x: &State| {
+        let d = [wrap_pi(x.theta_rad - PI), x.omega_rad_s];
+        s[(0, 0)] * d[0] * d[0] + 2.0 * s[(0, 1)] * d[0] * d[1] + s[(1, 1)] * d[1] * d[1]
+    };
+    let fin = r.final_state();
+    assert!(wrap_pi(fin.theta_rad - PI).abs() < 0.05 && fin.omega_rad_s.abs() < 0.1, "balanced: {fin:?}");
+    // energy shaping's torque is ±τmax or the energy law; the LQR's is small near the top: the
+    // first sample where the commanded torque follows -K·x̄ is the hand-over
+    let k = Lqr::new(profile.pendulum, profile.torque_limit, LqrWeights::default()).unwrap().k();
+    // the torque of step i is computed from the state before it (x0, then states[i − 1]); the
+    // first step whose torque is the LQR's law is the hand-over, and it is inside 0.8·ρ
+    let before = |i: usize| if i == 0 { State::DOWN } else { r.states[i - 1] };
+    let lqr_law = |x: &State| (-(k[0] * wrap_pi(x.theta_rad - PI) + k[1] * x.omega_rad_s)).clamp(-2.5, 2.5);
+    // (an unsaturated match: energy shaping also commands ±τmax)
+    let first = (0..r.len())
+        .find(|&i| lqr_law(&before(i)).abs() < 2.4 && (r.torque_nm[i] - lqr_law(&before(i))).abs() < 1e-9)
+        .expect("a hand-over");
+    assert!(v(&before(first)) <= 0.8 * 3.6054486251495943 + 1e-9, "inside the ellipse: V = {}", v(&before(first)));
+    assert!(
+        v(&before(first)) > 0.5,
+        "not long after it entered (energy shaping carried it in): V = {}",
+        v(&before(first))
+    );
+}
+
+#[test]
+fn an_inside_roa_switch_needs_its_rho_and_an_lqr_second_part() {
+    let dir = tempfile::tempdir().unwrap();
+    let profile = pendulum::config::Profile::builtin_sim(&[]).unwrap();
+    let write = |name: &str, body: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, body).unwrap();
+        p
+    };
+    let no_rho = write(
+        "a.toml",
+        "kind = \"combined\"\nfirst = \"energy-shaping\"\nsecond = \"lqr-clipped\"\n[switch]\nwhen = \"inside_roa\"\n",
+    );
+    let e = pendulum::controllers::build_controller(no_rho.to_str().unwrap(), &profile).err().unwrap().to_string();
+    assert!(e.contains("switch.rho"), "{e}");
+    let not_lqr = write(
+        "b.toml",
+        "kind = \"combined\"\nfirst = \"lqr\"\nsecond = \"energy-shaping\"\n[switch]\nwhen = \"inside_roa\"\nrho = 1.0\n",
+    );
+    let e = pendulum::controllers::build_controller(not_lqr.to_str().unwrap(), &profile).err().unwrap().to_string();
+    assert!(e.contains("needs an lqr second part"), "{e}");
+    let bad_factor = write(
+        "c.toml",
+        "kind = \"combined\"\nfirst = \"lqr\"\nsecond = \"lqr-clipped\"\n[switch]\nwhen = \"inside_roa\"\nrho = 1.0\nrho_factor = 1.5\n",
+    );
+    let e = pendulum::controllers::build_controller(bad_factor.to_str().unwrap(), &profile).err().unwrap().to_string();
+    assert!(e.contains("switch.rho_factor") && e.contains("1.5"), "{e}");
+}
