@@ -15,7 +15,7 @@ use std::path::{Component, Path, PathBuf};
 pub const BUNDLE_ROOT: &str = "<bundled>";
 
 /// `(repository path, contents)` of every bundled file.
-pub const FILES: [(&str, &str); 44] = [
+pub const FILES: [(&str, &str); 45] = [
     ("controllers/energy-shaping-lqr.toml", include_str!("../controllers/energy-shaping-lqr.toml")),
     ("controllers/energy-shaping-roa-lqr.toml", include_str!("../controllers/energy-shaping-roa-lqr.toml")),
     ("controllers/energy-shaping.toml", include_str!("../controllers/energy-shaping.toml")),
@@ -43,6 +43,7 @@ pub const FILES: [(&str, &str); 44] = [
     ("controllers/tvlqr-ddp.toml", include_str!("../controllers/tvlqr-ddp.toml")),
     ("controllers/tvlqr-dircol.toml", include_str!("../controllers/tvlqr-dircol.toml")),
     ("controllers/tvlqr-lqr.toml", include_str!("../controllers/tvlqr-lqr.toml")),
+    ("controllers/tvlqr-roa-lqr.toml", include_str!("../controllers/tvlqr-roa-lqr.toml")),
     ("controllers/tvlqr.toml", include_str!("../controllers/tvlqr.toml")),
     ("planners/boxfddp-swingup.toml", include_str!("../planners/boxfddp-swingup.toml")),
     ("planners/dircol-n100.toml", include_str!("../planners/dircol-n100.toml")),

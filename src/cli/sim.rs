@@ -87,7 +87,7 @@ pub fn run(a: &SimArgs) -> Result<ExitCode, CliError> {
     if let Some(path) = &a.json {
         write_json_atomic(path, &summary)?;
     }
-    outln!(
+    let line = format!(
         "{} steps of {} s with '{}' on profile '{}': final θ = {:.6} rad, θ̇ = {:.6} rad/s, max |τ| = {:.4} N·m",
         result.len(),
         spec.dt_s,
@@ -97,6 +97,13 @@ pub fn run(a: &SimArgs) -> Result<ExitCode, CliError> {
         fin.omega_rad_s,
         result.max_abs_torque_nm()
     );
+    // `--json -` or `--out -` own stdout: the line goes to stderr then
+    let stdout_taken = [a.json.as_deref(), a.out.as_deref()].into_iter().flatten().any(super::common::is_stdout);
+    if stdout_taken {
+        errln!("{line}");
+    } else {
+        outln!("{line}");
+    }
     Ok(ExitCode::SUCCESS)
 }
 

@@ -219,3 +219,33 @@ fn unwritable_outputs_are_refused_first_and_trips_report_their_state() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("velocity_limit at θ = 0.000000 rad, θ̇ = 25.000000 rad/s (the state at the trip)"), "{err}");
 }
+
+/// `--json -` owns stdout: `sim`, `plan` and `replay` print their text lines to stderr then, so
+/// stdout parses as one JSON document.
+#[test]
+fn json_to_stdout_is_json_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("r.csv");
+    let run = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_pendulum")).args(args).output().unwrap();
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap_or_else(|e| {
+            panic!("{args:?}: stdout is not one JSON document: {e}: {}", String::from_utf8_lossy(&o.stdout))
+        })
+    };
+    let j = run(&["sim", "--controller", "tvlqr-roa-lqr", "--tf", "12", "--json", "-"]);
+    assert!(
+        (j["final_state"][0].as_f64().unwrap() - std::f64::consts::PI).abs() < 0.05,
+        "the RoA-gated TVLQR preset balances: {j}"
+    );
+    let out = dir.path().join("p.csv");
+    run(&["plan", "ilqr-swingup", "--json", "-", "-o", out.to_str().unwrap()]);
+    assert!(
+        std::process::Command::new(env!("CARGO_BIN_EXE_pendulum"))
+            .args(["run", "--controller", "lqr", "--duration", "0.2", "--fast", "--csv", csv.to_str().unwrap()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    run(&["replay", csv.to_str().unwrap(), "--json", "-"]);
+}
