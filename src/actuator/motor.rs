@@ -39,7 +39,7 @@ pub enum BusError {
 }
 
 /// What the motor reported in reply to one command (host frame, after the axis sign).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct MotorState {
     /// Multi-turn position, rad.
     pub pos_rad: f64,

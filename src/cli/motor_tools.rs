@@ -133,7 +133,7 @@ fn state_line(s: &crate::actuator::MotorState) -> String {
 }
 
 fn state_json(s: &crate::actuator::MotorState) -> Value {
-    serde_json::to_value(crate::session::MotorStateJson::from(s)).unwrap_or(Value::Null)
+    serde_json::to_value(s).unwrap_or(Value::Null)
 }
 
 /// `pendulum motor status`.

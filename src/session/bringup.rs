@@ -64,37 +64,7 @@ pub struct HoldReport {
     /// Stopped early by a signal.
     pub interrupted: bool,
     /// The last reply.
-    pub last: Option<MotorStateJson>,
-}
-
-/// A reply, for reports.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
-pub struct MotorStateJson {
-    /// rad.
-    pub pos_rad: f64,
-    /// rad/s.
-    pub vel_rad_s: f64,
-    /// N·m.
-    pub torque_nm: f64,
-    /// °C (8-byte replies).
-    pub temperature_c: Option<f64>,
-    /// Error code (8-byte replies).
-    pub error_code: Option<u8>,
-    /// Round trip, s.
-    pub round_trip_s: f64,
-}
-
-impl From<&MotorState> for MotorStateJson {
-    fn from(s: &MotorState) -> Self {
-        Self {
-            pos_rad: s.pos_rad,
-            vel_rad_s: s.vel_rad_s,
-            torque_nm: s.torque_nm,
-            temperature_c: s.temperature_c,
-            error_code: s.error_code,
-            round_trip_s: s.round_trip_s,
-        }
-    }
+    pub last: Option<MotorState>,
 }
 
 /// What `profile_link` measured.
@@ -237,7 +207,7 @@ impl BringUpMotor {
                 match self.exchange(&MotorCommand::ZERO) {
                     Ok(s) => {
                         report.exchanges += 1;
-                        report.last = Some((&s).into());
+                        report.last = Some(s);
                         on_reply(&s);
                     }
                     Err(HwError::NoReply) => report.missed += 1,

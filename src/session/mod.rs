@@ -11,7 +11,7 @@ mod plan;
 mod preflight;
 mod recording;
 
-pub use bringup::{BringUpMotor, Closed, HoldReport, LinkProfile, MotorStateJson, ZERO_MAX_VELOCITY_RAD_S};
+pub use bringup::{BringUpMotor, Closed, HoldReport, LinkProfile, ZERO_MAX_VELOCITY_RAD_S};
 pub use hardware::{choose_backend, drives_hardware};
 pub use motor::{EmulatorEnd, OpenedMotor, SessionError, emulator_end, open_motor, open_virtual_motor};
 pub use plan::{CheckedPlan, PlanFailure, plan_within_limits};

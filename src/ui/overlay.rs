@@ -13,6 +13,13 @@ pub fn banner(f: &mut Frame, area: Rect, text: &str, t: &Theme) {
     f.render_widget(Paragraph::new(Line::from(Span::styled(format!(" {text} "), t.alarm()))).style(t.alarm()), area);
 }
 
+/// A centred box `w_box` wide, as tall as `lines` need once wrapped to its inner width.
+fn wrapped_box(area: Rect, w_box: u16, lines: &[Line]) -> Rect {
+    let inner = usize::from(w_box.saturating_sub(2)).max(1);
+    let rows: usize = lines.iter().map(|l| l.width().div_ceil(inner).max(1)).sum();
+    centered(area, w_box, rows as u16 + 2)
+}
+
 fn centered(area: Rect, w: u16, h: u16) -> Rect {
     let [row] = Layout::vertical([Constraint::Length(h.min(area.height))]).flex(Flex::Center).areas(area);
     let [cell] = Layout::horizontal([Constraint::Length(w.min(area.width))]).flex(Flex::Center).areas(row);
@@ -55,9 +62,7 @@ pub fn help(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         .collect();
     // every line whole: as wide as the screen allows, wrapped below it
     let w_box = area.width.min(86);
-    let inner = usize::from(w_box.saturating_sub(2)).max(1);
-    let rows: usize = lines.iter().map(|l| l.width().div_ceil(inner).max(1)).sum();
-    let r = centered(area, w_box, rows as u16 + 2);
+    let r = wrapped_box(area, w_box, &lines);
     f.render_widget(Clear, r);
     f.render_widget(
         Paragraph::new(lines)
@@ -97,9 +102,7 @@ pub fn preflight(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         t.title(),
     )));
     let w_box = area.width.saturating_sub(4).max(40);
-    let inner = usize::from(w_box.saturating_sub(2)).max(1);
-    let rows: usize = lines.iter().map(|l| l.width().div_ceil(inner).max(1)).sum();
-    let r = centered(area, w_box, rows as u16 + 2);
+    let r = wrapped_box(area, w_box, &lines);
     f.render_widget(Clear, r);
     f.render_widget(
         Paragraph::new(lines)
@@ -138,9 +141,7 @@ pub fn tune(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         t.dim(),
     )));
     let w_box = area.width.saturating_sub(4).clamp(40, 90);
-    let inner = usize::from(w_box.saturating_sub(2)).max(1);
-    let rows: usize = lines.iter().map(|l| l.width().div_ceil(inner).max(1)).sum();
-    let r = centered(area, w_box, rows as u16 + 2);
+    let r = wrapped_box(area, w_box, &lines);
     f.render_widget(Clear, r);
     let title = format!(" Tune '{}' (disarmed) ", v.preset);
     f.render_widget(
