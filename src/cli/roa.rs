@@ -1,25 +1,45 @@
 //! `pendulum roa PRESET`: the region of attraction {x̄ᵀSx̄ ≤ ρ} of an LQR preset around the top
 //! on the profile's pendulum (`docs/roa.md`), by Najafi's sampling as the reference's
-//! `najafi_based_sampling`; `--verify N` simulates N starts inside and N in the shell
-//! ρ < V ≤ 1.2ρ. `--json FILE|-` writes method, rho, S (row-major), K, solve_time_s, samples.
+//! `najafi_based_sampling`, or by the reference's SOS programs (`sos-line-search`,
+//! `sos-equality`, solved by clarabel); `--verify N` simulates N starts inside and N in the
+//! shell ρ < V ≤ 1.2ρ. `--json FILE|-` writes method, rho, S (row-major), K, solve_time_s, and
+//! samples (sampling) or the SDP sizes (SOS).
 
 use super::CliError;
 use super::common::{ProfileArgs, is_stdout};
 use super::paths::{Files, write_json_atomic};
 use crate::controllers::lqr::LqrWeights;
 use crate::controllers::{Preset, PresetSpec, resolve_preset};
-use crate::roa::{self, GOAL_ANGLE_RAD, GOAL_VEL_RAD_S, HOLD_S, VERIFY_DT_S, VERIFY_TF_S};
+use crate::roa::{self, GOAL_ANGLE_RAD, GOAL_VEL_RAD_S, HOLD_S, VERIFY_DT_S, VERIFY_TF_S, sos};
 use clap::{Args, ValueEnum};
 use serde_json::json;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
+/// Samples of the sampling method unless `--samples` says otherwise.
+pub const DEFAULT_SAMPLES: usize = 10_000;
+
 /// Estimation method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Method {
     /// Najafi's sampling (the reference's `najafi_based_sampling`).
     Sampling,
+    /// Bisection of ρ with an SOS verification per level (the reference's `SOSlineSearch`).
+    SosLineSearch,
+    /// One SDP, the equality-constrained formulation (the reference's `SOSequalityConstrained`).
+    SosEquality,
+}
+
+impl Method {
+    /// The name on the command line and in the JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Sampling => "sampling",
+            Method::SosLineSearch => "sos-line-search",
+            Method::SosEquality => "sos-equality",
+        }
+    }
 }
 
 /// Arguments of `pendulum roa`.
@@ -33,9 +53,9 @@ pub struct RoaArgs {
     /// Method.
     #[arg(long, value_enum, default_value = "sampling")]
     pub method: Method,
-    /// Number of samples (≥ 1).
-    #[arg(long, default_value_t = 10_000)]
-    pub samples: usize,
+    /// Number of samples (≥ 1; sampling only) [default: 10000].
+    #[arg(long)]
+    pub samples: Option<usize>,
     /// Seed of numpy's legacy generator (np.random.seed).
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
@@ -71,9 +91,17 @@ fn lqr_weights(name: &str, depth: u32) -> Result<(LqrWeights, Option<f64>), CliE
 /// Run `pendulum roa`.
 pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
     Files::new().profile(&a.profile).output("--json", a.json.as_deref()).check()?;
-    if a.samples == 0 {
-        return Err(CliError::Input("--samples 0: the number of samples must be ≥ 1".into()));
-    }
+    let samples = match (a.method, a.samples) {
+        (Method::Sampling, None) => DEFAULT_SAMPLES,
+        (Method::Sampling, Some(0)) => {
+            return Err(CliError::Input("--samples 0: the number of samples must be ≥ 1".into()));
+        }
+        (Method::Sampling, Some(n)) => n,
+        (m, Some(_)) => {
+            return Err(CliError::Input(format!("--samples applies to --method sampling only (not {})", m.as_str())));
+        }
+        (_, None) => 0,
+    };
     if a.verify == Some(0) {
         return Err(CliError::Input("--verify 0: the number of starts must be ≥ 1".into()));
     }
@@ -87,17 +115,65 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
         .map_err(|e| CliError::Input(format!("preset '{}' on profile '{}': {e}", a.preset, profile.name)))?;
     let plant = profile.reference_plant();
     let t0 = Instant::now();
-    let region = roa::najafi(&plant, &lqr, a.samples, a.seed).map_err(CliError::input)?;
+    let (region, method_json, method_line) = match a.method {
+        Method::Sampling => {
+            let region = roa::najafi(&plant, &lqr, samples, a.seed).map_err(CliError::input)?;
+            let line = format!("sampling, {} samples, seed {}", region.samples, a.seed);
+            (region, json!({"samples": samples, "seed": a.seed}), line)
+        }
+        Method::SosLineSearch | Method::SosEquality => {
+            let (s, k) = (lqr.s(), lqr.k());
+            let sm = [s[(0, 0)], s[(0, 1)], s[(1, 0)], s[(1, 1)]];
+            let cl = sos::ClosedLoop::new(&profile.pendulum, limit.nm(), [k[0], k[1]], sm);
+            let est = if a.method == Method::SosEquality { sos::equality(&cl) } else { sos::line_search(&cl) }
+                .map_err(|e| match e {
+                    sos::SosError::Sdp(_) => CliError::failed(format!("--method {}: {e}", a.method.as_str())),
+                    _ => CliError::failed(format!(
+                        "preset '{}' on profile '{}', --method {}: {e}",
+                        a.preset,
+                        profile.name,
+                        a.method.as_str()
+                    )),
+                })?;
+            let mut line = format!(
+                "{}, {} SDP(s) of {} variables, {} equations, Gram sizes {:?} (clarabel, {} iterations)",
+                a.method.as_str(),
+                est.sdps,
+                est.n_vars,
+                est.n_equalities,
+                est.gram_sizes,
+                est.iterations
+            );
+            if a.method == Method::SosLineSearch {
+                line += &format!(
+                    "\n  last verified rho {:.10}; last tested midpoint {:.10} (the reference returns that one)",
+                    est.rho, est.rho_last_tested
+                );
+            }
+            if profile.pendulum.coulomb_nm != 0.0 {
+                line += &format!(
+                    "\n  note: the SOS model has no Coulomb friction (as the reference's); the profile's F_c = {} N·m is left out (--verify simulates it)",
+                    profile.pendulum.coulomb_nm
+                );
+            }
+            let extra = json!({
+                "rho_last_tested": est.rho_last_tested,
+                "sdps": est.sdps,
+                "iterations": est.iterations,
+                "solver": "clarabel",
+                "program": {"variables": est.n_vars, "equations": est.n_equalities, "gram_sizes": est.gram_sizes},
+            });
+            (roa::Region { rho: est.rho, s: sm, k: [k[0], k[1]], samples: 0 }, extra, line)
+        }
+    };
     let solve_time_s = t0.elapsed().as_secs_f64();
     let s = region.s;
     let mut report = format!(
-        "region of attraction of '{}' on profile '{}' (τmax {} N·m), sampling, {} samples, seed {}:\n  \
+        "region of attraction of '{}' on profile '{}' (τmax {} N·m), {method_line}:\n  \
          rho = {:.10}\n  S = [[{:.10}, {:.10}], [{:.10}, {:.10}]]\n  K = [{:.10}, {:.10}]\n  solve time {:.4} s",
         a.preset,
         profile.name,
         limit.nm(),
-        region.samples,
-        a.seed,
         region.rho,
         s[0],
         s[1],
@@ -108,17 +184,18 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
         solve_time_s
     );
     let mut summary = json!({
-        "method": "sampling",
+        "method": a.method.as_str(),
         "preset": a.preset,
         "profile": profile.name,
         "torque_limit_nm": limit.nm(),
-        "seed": a.seed,
         "rho": region.rho,
         "S": region.s,
         "K": region.k,
         "solve_time_s": solve_time_s,
-        "samples": region.samples,
     });
+    if let (Some(obj), Some(extra)) = (summary.as_object_mut(), method_json.as_object()) {
+        obj.extend(extra.clone());
+    }
     if let Some(n) = a.verify {
         let v = roa::verify(&plant, &lqr, &region, n, a.seed.wrapping_add(1)).map_err(CliError::failed)?;
         report += &format!(

@@ -15,6 +15,10 @@
 //! LAPACK's `dsyevd` on a 2×2 (its `dlaev2` rotation, ascending order), so the eigenvector
 //! signs, and with them every sample, are those of numpy.
 
+pub mod poly;
+pub mod sdp;
+pub mod sos;
+
 use crate::actuator::TorqueLimit;
 use crate::controllers::lqr::{Lqr, LqrWeights};
 use crate::controllers::riccati::RiccatiError;

@@ -17,6 +17,7 @@ mod planners;
 mod profiles;
 mod record;
 mod roa;
+mod roa_sos;
 mod runtime;
 mod scenarios;
 mod toolkit;

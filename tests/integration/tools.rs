@@ -1,5 +1,5 @@
-//! The external tools some tests need: tmux (console end-to-end), the vcan VM (SocketCAN) and
-//! the Rerun SDK venv (`.rrd` read-back).
+//! The external tools some tests need: tmux (console end-to-end), the vcan VM (SocketCAN), the
+//! Rerun SDK venv (`.rrd` read-back) and the SDP solver (the `sos` feature, on OpenBLAS).
 //!
 //! A test asks with [`require`]. Present: it runs. Absent: the test **fails**, naming the tool
 //! and the command that installs it — unless `PENDULUM_SKIP` lists the tool (comma-separated
@@ -20,6 +20,8 @@ pub enum Tool {
     VcanVm,
     /// A Python with `rerun-sdk==0.36.3`, to read `.rrd` files back with the real SDK.
     RerunSdk,
+    /// The SDP solver: the cargo feature `sos` (clarabel's PSD cones on Debian's OpenBLAS).
+    Sos,
 }
 
 impl Tool {
@@ -29,6 +31,7 @@ impl Tool {
             Tool::Tmux => "tmux",
             Tool::VcanVm => "vcan",
             Tool::RerunSdk => "rerun",
+            Tool::Sos => "sos",
         }
     }
     /// How to get it.
@@ -40,6 +43,10 @@ impl Tool {
                 "create the venv with `python3 -m venv ~/.cache/pendulum-venv && \
                  ~/.cache/pendulum-venv/bin/pip install 'rerun-sdk[datafusion]==0.36.3'` \
                  (or set PENDULUM_RERUN_PYTHON)"
+            }
+            Tool::Sos => {
+                "install `apt-get install libopenblas-dev libgfortran-12-dev` and build the tests with \
+                 `--features sos` (.ci/test does when the libraries are there)"
             }
         }
     }
@@ -63,6 +70,9 @@ impl Tool {
                     .is_ok_and(|o| o.status.success());
                 ok.then_some(()).ok_or_else(|| format!("no rerun-sdk 0.36.3 at {}", p.display()))
             }
+            Tool::Sos => cfg!(feature = "sos")
+                .then_some(())
+                .ok_or_else(|| "the tests were built without the `sos` feature".into()),
         }
     }
 }

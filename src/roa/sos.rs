@@ -1,0 +1,267 @@
+//! SOS estimates of the upright LQR's region of attraction, as the reference's
+//! `SOSequalityConstrained` and `SOSlineSearch` (`controllers/lqr/roa/sos.py`, with
+//! `rhoVerification` of `roa/utils.py`) pose them (Tedrake, *Underactuated Robotics*, §9.3).
+//!
+//! ```text
+//! x̄ = [θ − π, θ̇],  ū = −K·x̄,  T(x̄₀) = −x̄₀ + x̄₀³/6 − x̄₀⁵/120 + x̄₀⁷/5040   (sin θ, order 7 at π)
+//! f(x̄, u) = [x̄₁, (u − b·x̄₁ − m·g·l·T)/I],  V = x̄ᵀSx̄,  V̇(u) = ∇V·f(x̄, u)
+//! three input cases: u = −τmax where ū ≤ −τmax, u = ū in between, u = +τmax where ū ≥ τmax
+//!
+//! line search (basic formulation), for a fixed ρ: find SOS λ₁…λ₇ of degree 6 with
+//!   −V̇(−τ) + λ₁(V − ρ) + λ₂(τ + ū)                 − ε|x̄|²   SOS
+//!   −V̇(ū)  + λ₃(V − ρ) + λ₄(−τ − ū) + λ₅(ū − τ)    − ε|x̄|²   SOS      (ε = 1e-9)
+//!   −V̇(+τ) + λ₆(V − ρ) + λ₇(τ − ū)                 − ε|x̄|²   SOS
+//!   bisection of ρ on [0, 100], 20 steps
+//!
+//! equality-constrained formulation: max ρ over free λa, λb, λc of degree 4, SOS λ₁…λ₄ of degree 4:
+//!   (x̄ᵀx̄)²(V − ρ) + λa·V̇(−τ) + λ₁(τ + ū)                 SOS
+//!   (x̄ᵀx̄)²(V − ρ) + λb·V̇(ū)  + λ₂(−τ − ū) + λ₃(ū − τ)    SOS
+//!   (x̄ᵀx̄)²(V − ρ) + λc·V̇(+τ) + λ₄(τ − ū)                 SOS,   ρ ≥ 0
+//! ```
+//!
+//! The model is the reference's: no Coulomb friction (the SOS programs have none), inertia I
+//! of the profile (the reference writes m·l², the same for a point mass). The one difference:
+//! the reference's line search returns the last *tested* midpoint, which may be one that
+//! failed; [`line_search`] returns the last one that was verified, and reports both.
+
+use super::poly::{LinPoly, Poly};
+use super::sdp::{SdpError, SdpStatus, SosProgram};
+use crate::plant::PendulumParams;
+
+/// The reference's ε in `rhoVerification` (written `10e-10`).
+pub const EPSILON: f64 = 1e-9;
+/// The line search's bracket [0, RHO_MAX].
+pub const RHO_MAX: f64 = 100.0;
+/// The line search's number of bisections.
+pub const BISECTIONS: usize = 20;
+
+/// Why an SOS estimate failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SosError {
+    /// No solver, or the solver refused the data.
+    #[error(transparent)]
+    Sdp(#[from] SdpError),
+    /// The equality-constrained SDP has no solution.
+    #[error("the SOS program (equality-constrained) is infeasible (solver: {0}); no region could be certified")]
+    Infeasible(String),
+    /// No ρ of the line search could be verified.
+    #[error(
+        "the line search verified no ρ in (0, {RHO_MAX}]: the smallest tested, {0:.3e}, failed (solver: {1}); the region is smaller than the bisection resolves, or the closed loop is not stable"
+    )]
+    NothingVerified(f64, String),
+}
+
+/// The closed loop's polynomials around the top.
+#[derive(Debug, Clone)]
+pub struct ClosedLoop {
+    /// V = x̄ᵀSx̄.
+    pub v: Poly,
+    /// ū = −K·x̄.
+    pub u_bar: Poly,
+    /// V̇ with u = ū.
+    pub vdot: Poly,
+    /// V̇ with u = −τmax.
+    pub vdot_minus: Poly,
+    /// V̇ with u = +τmax.
+    pub vdot_plus: Poly,
+    /// τmax, N·m.
+    pub torque_limit_nm: f64,
+}
+
+impl ClosedLoop {
+    /// The polynomials for the LQR (K, S row-major) on `params` with limit τmax.
+    pub fn new(params: &PendulumParams, torque_limit_nm: f64, k: [f64; 2], s: [f64; 4]) -> Self {
+        let x0 = Poly::var(0);
+        let x1 = Poly::var(1);
+        let t_sin = x0
+            .scale(-1.0)
+            .add(&x0.pow(3).scale(1.0 / 6.0))
+            .sub(&x0.pow(5).scale(1.0 / 120.0))
+            .add(&x0.pow(7).scale(1.0 / 5040.0));
+        let u_bar = x0.scale(-k[0]).sub(&x1.scale(k[1]));
+        let mgl = params.mass_kg * params.gravity_m_s2 * params.length_m;
+        let inertia = params.inertia_kgm2;
+        let accel = |u: &Poly| u.sub(&x1.scale(params.damping_nms)).sub(&t_sin.scale(mgl)).scale(1.0 / inertia);
+        let v = x0.pow(2).scale(s[0]).add(&x0.mul(&x1).scale(s[1] + s[2])).add(&x1.pow(2).scale(s[3]));
+        let (dv0, dv1) = (v.deriv(0), v.deriv(1));
+        let vdot_of = |u: &Poly| dv0.mul(&x1).add(&dv1.mul(&accel(u)));
+        Self {
+            vdot: vdot_of(&u_bar),
+            vdot_minus: vdot_of(&Poly::constant(-torque_limit_nm)),
+            vdot_plus: vdot_of(&Poly::constant(torque_limit_nm)),
+            v,
+            u_bar,
+            torque_limit_nm,
+        }
+    }
+
+    /// (τ + ū, −τ − ū, ū − τ, τ − ū): the saturation boundaries as the reference writes them.
+    fn bounds(&self) -> [Poly; 4] {
+        let t = Poly::constant(self.torque_limit_nm);
+        [t.add(&self.u_bar), t.add(&self.u_bar).scale(-1.0), self.u_bar.sub(&t), t.sub(&self.u_bar)]
+    }
+}
+
+/// A solved SOS estimate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SosEstimate {
+    /// ρ (for the line search: the last verified level).
+    pub rho: f64,
+    /// The line search's last tested midpoint (what the reference returns); ρ for the other.
+    pub rho_last_tested: f64,
+    /// SDPs solved.
+    pub sdps: usize,
+    /// Interior-point iterations, all SDPs.
+    pub iterations: u32,
+    /// Size of the (last) program: decision variables, equations, Gram sizes.
+    pub n_vars: usize,
+    /// See `n_vars`.
+    pub n_equalities: usize,
+    /// See `n_vars`.
+    pub gram_sizes: Vec<usize>,
+}
+
+/// The reference's `rhoVerification(rho)`: the program for a fixed ρ.
+pub fn verification_program(cl: &ClosedLoop, rho: f64) -> SosProgram {
+    let mut prog = SosProgram::new();
+    let lam: Vec<LinPoly> = (0..7).map(|_| prog.sos_poly(6)).collect();
+    let [tpu, mtmu, umt, tmu] = cl.bounds();
+    let v_rho = cl.v.sub(&Poly::constant(rho));
+    let eps = Poly::var(0).pow(2).add(&Poly::var(1).pow(2)).scale(-EPSILON);
+    let q1 = LinPoly::known(&cl.vdot_minus.scale(-1.0).add(&eps)).plus(&lam[0].mul(&v_rho)).plus(&lam[1].mul(&tpu));
+    let q2 = LinPoly::known(&cl.vdot.scale(-1.0).add(&eps))
+        .plus(&lam[2].mul(&v_rho))
+        .plus(&lam[3].mul(&mtmu))
+        .plus(&lam[4].mul(&umt));
+    let q3 = LinPoly::known(&cl.vdot_plus.scale(-1.0).add(&eps)).plus(&lam[5].mul(&v_rho)).plus(&lam[6].mul(&tmu));
+    for q in [q1, q2, q3] {
+        prog.add_sos(&q);
+    }
+    prog
+}
+
+/// The verification of one ρ: verified iff the SDP solved to full accuracy.
+#[derive(Debug, Clone)]
+pub struct Verdict {
+    /// How the SDP ended.
+    pub status: SdpStatus,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// The program (for its sizes).
+    pub program: SosProgram,
+}
+
+impl Verdict {
+    /// ρ is certified.
+    pub fn verified(&self) -> bool {
+        self.status == SdpStatus::Solved
+    }
+}
+
+/// The reference's `rhoVerification(rho)`.
+pub fn verify_rho(cl: &ClosedLoop, rho: f64) -> Result<Verdict, SosError> {
+    let program = verification_program(cl, rho);
+    let sol = program.solve()?;
+    Ok(Verdict { status: sol.status, iterations: sol.iterations, program })
+}
+
+/// The reference's `SOSlineSearch`: bisection of ρ on [0, 100], 20 steps.
+pub fn line_search(cl: &ClosedLoop) -> Result<SosEstimate, SosError> {
+    let (mut lo, mut hi) = (0.0, RHO_MAX);
+    let mut last = 0.0;
+    let mut iterations = 0;
+    let mut size = None;
+    let mut last_status = SdpStatus::Solved;
+    for _ in 0..BISECTIONS {
+        last = lo + (hi - lo) / 2.0;
+        let v = verify_rho(cl, last)?;
+        iterations += v.iterations;
+        size.get_or_insert((v.program.n_vars(), v.program.n_equalities(), v.program.gram_sizes()));
+        if v.verified() {
+            lo = last;
+        } else {
+            hi = last;
+        }
+        last_status = v.status;
+    }
+    if lo == 0.0 {
+        return Err(SosError::NothingVerified(last, last_status.to_string()));
+    }
+    let (n_vars, n_equalities, gram_sizes) = size.unwrap_or_default();
+    Ok(SosEstimate { rho: lo, rho_last_tested: last, sdps: BISECTIONS, iterations, n_vars, n_equalities, gram_sizes })
+}
+
+/// The reference's `SOSequalityConstrained` program; the variable of ρ is returned with it.
+pub fn equality_program(cl: &ClosedLoop) -> (SosProgram, usize) {
+    let mut prog = SosProgram::new();
+    let rho = prog.new_var();
+    let free: Vec<LinPoly> = (0..3).map(|_| prog.free_poly(4)).collect();
+    let lam: Vec<LinPoly> = (0..4).map(|_| prog.sos_poly(4)).collect();
+    let [tpu, mtmu, umt, tmu] = cl.bounds();
+    let r2 = Poly::var(0).pow(2).add(&Poly::var(1).pow(2)).pow(2);
+    let base = LinPoly::known(&r2.mul(&cl.v)).plus(&LinPoly::var_times(rho, &r2.scale(-1.0)));
+    let p1 = base.clone().plus(&free[0].mul(&cl.vdot_minus)).plus(&lam[0].mul(&tpu));
+    let p2 = base.clone().plus(&free[1].mul(&cl.vdot)).plus(&lam[1].mul(&mtmu)).plus(&lam[2].mul(&umt));
+    let p3 = base.plus(&free[2].mul(&cl.vdot_plus)).plus(&lam[3].mul(&tmu));
+    for p in [p1, p2, p3] {
+        prog.add_sos(&p);
+    }
+    prog.add_nonneg(rho);
+    prog.minimise(rho, -1.0);
+    (prog, rho)
+}
+
+/// The reference's `SOSequalityConstrained`: the largest ρ of the equality-constrained program.
+pub fn equality(cl: &ClosedLoop) -> Result<SosEstimate, SosError> {
+    let (prog, rho_var) = equality_program(cl);
+    let sol = prog.solve()?;
+    match sol.status {
+        SdpStatus::Solved => Ok(SosEstimate {
+            rho: sol.z[rho_var],
+            rho_last_tested: sol.z[rho_var],
+            sdps: 1,
+            iterations: sol.iterations,
+            n_vars: prog.n_vars(),
+            n_equalities: prog.n_equalities(),
+            gram_sizes: prog.gram_sizes(),
+        }),
+        SdpStatus::Infeasible => Err(SosError::Infeasible("primal infeasible".into())),
+        SdpStatus::Other(s) => Err(SosError::Infeasible(s)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn loop_1nm() -> ClosedLoop {
+        // The reference's case: S and K of Q diag(10, 1), R 1 on m 0.57288, l 0.5, b 0.15.
+        let p = PendulumParams::new(0.57288, 0.5, 0.15, 0.0, 9.81, None);
+        let lqr = crate::roa::clipped_lqr(
+            p,
+            crate::actuator::TorqueLimit::new(1.0),
+            crate::controllers::lqr::LqrWeights::default(),
+        )
+        .unwrap();
+        let (s, k) = (lqr.s(), lqr.k());
+        ClosedLoop::new(&p, 1.0, [k[0], k[1]], [s[(0, 0)], s[(0, 1)], s[(1, 0)], s[(1, 1)]])
+    }
+
+    #[test]
+    fn the_polynomials_are_the_closed_loop_near_the_top() {
+        let cl = loop_1nm();
+        // V̇ at a point equals ∇V·f with the true sine to the Taylor error (|x̄₀|⁹/9! ≈ 0 at 0.1).
+        let p = PendulumParams::new(0.57288, 0.5, 0.15, 0.0, 9.81, None);
+        let x = [0.1, -0.2];
+        let u = cl.u_bar.eval(x);
+        let f1 = (u - 0.15 * x[1] - p.mass_kg * 9.81 * 0.5 * (std::f64::consts::PI + x[0]).sin()) / p.inertia_kgm2;
+        let want = cl.v.deriv(0).eval(x) * x[1] + cl.v.deriv(1).eval(x) * f1;
+        assert!((cl.vdot.eval(x) - want).abs() < 1e-10, "{} vs {want}", cl.vdot.eval(x));
+        assert_eq!(cl.vdot.degree(), 8);
+        // The program sizes: 7 multipliers of 10 monomials, 3 constraints of 15.
+        let prog = verification_program(&cl, 0.5);
+        assert_eq!(prog.gram_sizes(), vec![10, 10, 10, 10, 10, 10, 10, 15, 15, 15]);
+        let (prog, _) = equality_program(&cl);
+        assert_eq!(prog.gram_sizes()[..4], [6, 6, 6, 6]);
+    }
+}
