@@ -2,7 +2,7 @@
 //! on the profile's pendulum (`docs/roa.md`), by Najafi's sampling as the reference's
 //! `najafi_based_sampling`, or by the reference's SOS programs (`sos-line-search`,
 //! `sos-equality`, solved by clarabel); `--verify N` simulates N starts inside and N in the
-//! shell ρ < V ≤ 1.2ρ. `--json FILE|-` writes method, rho, S (row-major), K, solve_time_s, and
+//! shell ρ < V ≤ 1.2ρ and finds the largest simulation-verified level. `--json FILE|-` writes method, rho, S (row-major), K, solve_time_s, and
 //! samples (sampling) or the SDP sizes (SOS).
 
 use super::CliError;
@@ -62,6 +62,10 @@ pub struct RoaArgs {
     /// Simulate N starts inside the ellipse and N in the shell ρ < V ≤ 1.2ρ.
     #[arg(long, value_name = "N")]
     pub verify: Option<usize>,
+    /// sos-line-search: solve every midpoint's SDP, also those a counterexample point of the
+    /// Taylor model already refutes (the reference's way; slower, same midpoints).
+    #[arg(long)]
+    pub no_screen: bool,
     /// Write a JSON summary (`-`: stdout).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -125,16 +129,17 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
             let (s, k) = (lqr.s(), lqr.k());
             let sm = [s[(0, 0)], s[(0, 1)], s[(1, 0)], s[(1, 1)]];
             let cl = sos::ClosedLoop::new(&profile.pendulum, limit.nm(), [k[0], k[1]], sm);
-            let est = if a.method == Method::SosEquality { sos::equality(&cl) } else { sos::line_search(&cl) }
-                .map_err(|e| match e {
-                    sos::SosError::Sdp(_) => CliError::failed(format!("--method {}: {e}", a.method.as_str())),
-                    _ => CliError::failed(format!(
-                        "preset '{}' on profile '{}', --method {}: {e}",
-                        a.preset,
-                        profile.name,
-                        a.method.as_str()
-                    )),
-                })?;
+            let est =
+                if a.method == Method::SosEquality { sos::equality(&cl) } else { sos::line_search(&cl, !a.no_screen) }
+                    .map_err(|e| match e {
+                        sos::SosError::Sdp(_) => CliError::failed(format!("--method {}: {e}", a.method.as_str())),
+                        _ => CliError::failed(format!(
+                            "preset '{}' on profile '{}', --method {}: {e}",
+                            a.preset,
+                            profile.name,
+                            a.method.as_str()
+                        )),
+                    })?;
             let mut line = format!(
                 "{}, {} SDP(s) of {} variables, {} equations, Gram sizes {:?} (clarabel, {} iterations)",
                 a.method.as_str(),
@@ -149,6 +154,16 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
                     "\n  last verified rho {:.10}; last tested midpoint {:.10} (the reference returns that one)",
                     est.rho, est.rho_last_tested
                 );
+                if let Some(r) = est.refutation {
+                    line += &format!(
+                        "\n  screen: V̇ ≥ 0 at x̄ = [{:.6}, {:.6}] (V = {:.10}) refutes every ρ ≥ that; {} of {} midpoints decided without an SDP",
+                        r.point[0],
+                        r.point[1],
+                        r.level,
+                        est.refuted,
+                        sos::BISECTIONS
+                    );
+                }
             }
             if profile.pendulum.coulomb_nm != 0.0 {
                 line += &format!(
@@ -161,6 +176,7 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
                 "sdps": est.sdps,
                 "iterations": est.iterations,
                 "solver": "clarabel",
+                "screen": est.refutation.map(|r| json!({"rho_upper": r.level, "point": r.point, "refuted_midpoints": est.refuted})),
                 "program": {"variables": est.n_vars, "equations": est.n_equalities, "gram_sizes": est.gram_sizes},
             });
             (roa::Region { rho: est.rho, s: sm, k: [k[0], k[1]], samples: 0 }, extra, line)
@@ -206,7 +222,14 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
             v.shell_ok,
             v.shell_fraction()
         );
+        let level = roa::simulated_level(&plant, &lqr, &region, n, a.seed.wrapping_add(2)).map_err(CliError::failed)?;
+        report += &format!(
+            "\n    simulated level: all {n} fixed starts of {{V ≤ L}} reach the goal up to L = {level:.6} = {:.3}·ρ (area ∝ L)",
+            level / region.rho
+        );
         summary["verify"] = json!({
+            "simulated_level": level,
+            "simulated_level_over_rho": level / region.rho,
             "starts": n,
             "seed": a.seed.wrapping_add(1),
             "dt_s": VERIFY_DT_S,

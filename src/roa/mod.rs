@@ -16,15 +16,21 @@
 //! signs, and with them every sample, are those of numpy.
 
 pub mod poly;
+pub mod refute;
 pub mod sdp;
 pub mod sos;
+pub mod verify;
+
+pub use verify::{
+    GOAL_ANGLE_RAD, GOAL_VEL_RAD_S, HOLD_S, VERIFY_DT_S, VERIFY_TF_S, Verification, simulated_level, verify,
+};
 
 use crate::actuator::TorqueLimit;
 use crate::controllers::lqr::{Lqr, LqrWeights};
 use crate::controllers::riccati::RiccatiError;
-use crate::plant::{PendulumParams, ReferencePlant, Scheme, State, wrap_pi};
+use crate::plant::{PendulumParams, ReferencePlant, State};
 use crate::rng::Mt19937;
-use crate::sim::{NoHooks, SimError, SimSpec, simulate};
+use crate::sim::SimError;
 use std::f64::consts::PI;
 
 /// The reference's initial level ρ₀.
@@ -191,77 +197,6 @@ pub fn najafi(plant: &ReferencePlant, lqr: &Lqr, n: usize, seed: u32) -> Result<
         }
     }
     Ok(Region { rho, s: m, k: [k[0], k[1]], samples: n })
-}
-
-/// The goal region of the verification: |wrap(θ − π)| < 0.05 rad and |θ̇| < 0.1 rad/s at every
-/// step of the last [`HOLD_S`] of the run.
-pub const GOAL_ANGLE_RAD: f64 = 0.05;
-/// See [`GOAL_ANGLE_RAD`].
-pub const GOAL_VEL_RAD_S: f64 = 0.1;
-/// See [`GOAL_ANGLE_RAD`].
-pub const HOLD_S: f64 = 0.5;
-/// Length of a verification run, s.
-pub const VERIFY_TF_S: f64 = 5.0;
-/// Step of a verification run (RK4), s.
-pub const VERIFY_DT_S: f64 = 0.005;
-
-/// Fractions of starts that reached and stayed in the goal region.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Verification {
-    /// Starts per set.
-    pub n: usize,
-    /// Successes among the starts inside {V ≤ ρ}.
-    pub inside_ok: usize,
-    /// Successes among the starts in the shell ρ < V ≤ 1.2ρ.
-    pub shell_ok: usize,
-}
-
-impl Verification {
-    /// Fraction inside.
-    pub fn inside_fraction(&self) -> f64 {
-        self.inside_ok as f64 / self.n as f64
-    }
-    /// Fraction in the shell.
-    pub fn shell_fraction(&self) -> f64 {
-        self.shell_ok as f64 / self.n as f64
-    }
-}
-
-/// Simulate `n` starts uniform inside the region and `n` in the shell ρ < V ≤ 1.2ρ on `plant`
-/// (RK4, [`VERIFY_DT_S`], [`VERIFY_TF_S`]) under the clipped `lqr`; starts drawn from
-/// `Mt19937::new(seed)`, alternately inside and in the shell.
-pub fn verify(
-    plant: &ReferencePlant,
-    lqr: &Lqr,
-    region: &Region,
-    n: usize,
-    seed: u32,
-) -> Result<Verification, RoaError> {
-    let mut rng = Mt19937::new(seed);
-    let spec = SimSpec { t0_s: 0.0, tf_s: VERIFY_TF_S, dt_s: VERIFY_DT_S, integrator: Scheme::Rk4 };
-    let mut out = Verification { n, inside_ok: 0, shell_ok: 0 };
-    for _ in 0..n {
-        for shell in [false, true] {
-            let (lo, hi) = if shell { (1.0, 1.2) } else { (0.0, 1.0) };
-            let xb = sample_shell(&mut rng, &region.s, region.rho, lo, hi);
-            let x0 = State { theta_rad: PI + xb[0], omega_rad_s: xb[1] };
-            let mut c = lqr.clone();
-            let r = simulate(plant, x0, &spec, &mut c, &mut NoHooks)?;
-            let t_end = r.time_s.last().copied().unwrap_or(0.0);
-            let ok =
-                r.time_s.iter().zip(&r.states).filter(|(t, _)| **t >= t_end - HOLD_S - 1e-9).all(|(_, s)| {
-                    wrap_pi(s.theta_rad - PI).abs() < GOAL_ANGLE_RAD && s.omega_rad_s.abs() < GOAL_VEL_RAD_S
-                });
-            if ok {
-                if shell {
-                    out.shell_ok += 1;
-                } else {
-                    out.inside_ok += 1;
-                }
-            }
-        }
-    }
-    Ok(out)
 }
 
 #[cfg(test)]

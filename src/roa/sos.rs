@@ -25,6 +25,7 @@
 //! failed; [`line_search`] returns the last one that was verified, and reports both.
 
 use super::poly::{LinPoly, Poly};
+use super::refute::{Refutation, refute};
 use super::sdp::{SdpError, SdpStatus, SosProgram};
 use crate::plant::PendulumParams;
 
@@ -66,6 +67,8 @@ pub struct ClosedLoop {
     pub vdot_plus: Poly,
     /// τmax, N·m.
     pub torque_limit_nm: f64,
+    /// S, row-major.
+    pub s: [f64; 4],
 }
 
 impl ClosedLoop {
@@ -92,6 +95,7 @@ impl ClosedLoop {
             v,
             u_bar,
             torque_limit_nm,
+            s,
         }
     }
 
@@ -119,6 +123,10 @@ pub struct SosEstimate {
     pub n_equalities: usize,
     /// See `n_vars`.
     pub gram_sizes: Vec<usize>,
+    /// The line search's screen: the least refuting level found, and the SDPs it spared.
+    pub refutation: Option<Refutation>,
+    /// See `refutation`.
+    pub refuted: usize,
 }
 
 /// The reference's `rhoVerification(rho)`: the program for a fixed ρ.
@@ -165,8 +173,13 @@ pub fn verify_rho(cl: &ClosedLoop, rho: f64) -> Result<Verdict, SosError> {
     Ok(Verdict { status: sol.status, iterations: sol.iterations, program })
 }
 
-/// The reference's `SOSlineSearch`: bisection of ρ on [0, 100], 20 steps.
-pub fn line_search(cl: &ClosedLoop) -> Result<SosEstimate, SosError> {
+/// The reference's `SOSlineSearch`: bisection of ρ on [0, 100], 20 steps. With `screen`, a
+/// midpoint at or above a refuting level ([`refute`]) is decided infeasible without its SDP
+/// (what the SDP must answer in exact arithmetic); the bisection visits the same midpoints.
+pub fn line_search(cl: &ClosedLoop, screen: bool) -> Result<SosEstimate, SosError> {
+    let refutation = if screen { refute(cl, cl.s) } else { None };
+    let mut refuted = 0;
+    let mut sdps = 0;
     let (mut lo, mut hi) = (0.0, RHO_MAX);
     let mut last = 0.0;
     let mut iterations = 0;
@@ -174,6 +187,13 @@ pub fn line_search(cl: &ClosedLoop) -> Result<SosEstimate, SosError> {
     let mut last_status = SdpStatus::Solved;
     for _ in 0..BISECTIONS {
         last = lo + (hi - lo) / 2.0;
+        if refutation.is_some_and(|r| last >= r.level) {
+            refuted += 1;
+            hi = last;
+            last_status = SdpStatus::Infeasible;
+            continue;
+        }
+        sdps += 1;
         let v = verify_rho(cl, last)?;
         iterations += v.iterations;
         size.get_or_insert((v.program.n_vars(), v.program.n_equalities(), v.program.gram_sizes()));
@@ -188,7 +208,17 @@ pub fn line_search(cl: &ClosedLoop) -> Result<SosEstimate, SosError> {
         return Err(SosError::NothingVerified(last, last_status.to_string()));
     }
     let (n_vars, n_equalities, gram_sizes) = size.unwrap_or_default();
-    Ok(SosEstimate { rho: lo, rho_last_tested: last, sdps: BISECTIONS, iterations, n_vars, n_equalities, gram_sizes })
+    Ok(SosEstimate {
+        rho: lo,
+        rho_last_tested: last,
+        sdps,
+        iterations,
+        n_vars,
+        n_equalities,
+        gram_sizes,
+        refutation,
+        refuted,
+    })
 }
 
 /// The reference's `SOSequalityConstrained` program; the variable of ρ is returned with it.
@@ -224,6 +254,8 @@ pub fn equality(cl: &ClosedLoop) -> Result<SosEstimate, SosError> {
             n_vars: prog.n_vars(),
             n_equalities: prog.n_equalities(),
             gram_sizes: prog.gram_sizes(),
+            refutation: None,
+            refuted: 0,
         }),
         SdpStatus::Infeasible => Err(SosError::Infeasible("primal infeasible".into())),
         SdpStatus::Other(s) => Err(SosError::Infeasible(s)),
@@ -245,6 +277,26 @@ mod tests {
         .unwrap();
         let (s, k) = (lqr.s(), lqr.k());
         ClosedLoop::new(&p, 1.0, [k[0], k[1]], [s[(0, 0)], s[(0, 1)], s[(1, 0)], s[(1, 1)]])
+    }
+
+    #[test]
+    fn the_refuting_point_violates_the_condition_just_above_the_sos_level() {
+        let cl = loop_1nm();
+        let r = refute(&cl, cl.s).unwrap();
+        // The reference's SOS levels at 1 N·m are 0.58889–0.58891: the pointwise bound sits at
+        // or above them, and close (SOS is nearly tight for this 2-state system).
+        assert!(r.level >= 0.5888 && r.level < 0.62, "level {}", r.level);
+        let x = r.point;
+        assert!((cl.v.eval(x) - r.level).abs() < 1e-9 * r.level.max(1.0));
+        let u = cl.u_bar.eval(x);
+        let vdot = if u <= -1.0 {
+            cl.vdot_minus.eval(x)
+        } else if u >= 1.0 {
+            cl.vdot_plus.eval(x)
+        } else {
+            cl.vdot.eval(x)
+        };
+        assert!(vdot > -EPSILON * (x[0] * x[0] + x[1] * x[1]), "V̇ {vdot} at {x:?}");
     }
 
     #[test]

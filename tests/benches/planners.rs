@@ -69,3 +69,38 @@ fn ilqr_mpc_step(b: Bencher) {
         c.control(&black_box(Measurement::of_state(&x, t))).unwrap()
     });
 }
+
+/// The top LQR of the region-of-attraction cases (m 0.57288, l 0.5, b 0.15, Q diag(10, 1),
+/// R 1, τmax 1 N·m) and the true plant.
+fn roa_case() -> (pendulum::plant::ReferencePlant, pendulum::controllers::lqr::Lqr) {
+    let profile = Profile::builtin_sim(&["pendulum.damping_nms=0.15".parse().unwrap()]).unwrap();
+    let limit = pendulum::actuator::TorqueLimit::new(1.0);
+    let lqr = pendulum::roa::clipped_lqr(profile.pendulum, limit, Default::default()).unwrap();
+    (pendulum::plant::ReferencePlant::new(profile.pendulum, 1.0), lqr)
+}
+
+/// Najafi's sampling, 10 000 samples (the reference's `najafi_based_sampling`: 0.41–0.50 s on
+/// this machine, data/golden/roa/najafi.json).
+#[divan::bench(sample_count = 10)]
+fn roa_sampling(b: Bencher) {
+    let (plant, lqr) = roa_case();
+    b.bench(|| pendulum::roa::najafi(&plant, &lqr, 10_000, 0).unwrap().rho);
+}
+
+/// The SOS estimates (the reference's, drake 1.22 + CSDP, data/golden/roa/sos.json:
+/// `SOSequalityConstrained` 0.455–0.474 s, `SOSlineSearch` 0.70–1.04 s). The line search with
+/// and without the counterexample screen.
+#[cfg(feature = "sos")]
+#[divan::bench(args = ["sos-equality", "sos-line-search", "sos-line-search-unscreened"], sample_count = 5)]
+fn roa_sos(b: Bencher, method: &str) {
+    use pendulum::roa::sos;
+    let (_, lqr) = roa_case();
+    let (s, k) = (lqr.s(), lqr.k());
+    let p = Profile::builtin_sim(&["pendulum.damping_nms=0.15".parse().unwrap()]).unwrap().pendulum;
+    let cl = sos::ClosedLoop::new(&p, 1.0, [k[0], k[1]], [s[(0, 0)], s[(0, 1)], s[(1, 0)], s[(1, 1)]]);
+    b.bench(|| match method {
+        "sos-equality" => sos::equality(&cl).unwrap().rho,
+        "sos-line-search" => sos::line_search(&cl, true).unwrap().rho,
+        _ => sos::line_search(&cl, false).unwrap().rho,
+    });
+}
