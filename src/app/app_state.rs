@@ -166,6 +166,8 @@ pub struct AppState {
     pub preflight: Option<PreflightView>,
     /// The pre-flight overlay is shown (at start on can and virtual, then with its key).
     pub show_preflight: bool,
+    /// The region-of-attraction ellipse of the loaded controller's hand-over, if it has one.
+    pub roa: Option<crate::controllers::RoaEllipse>,
 }
 
 /// The live-tuning editor: the loaded preset's numeric keys, the edits so far and the value
@@ -301,6 +303,7 @@ impl AppState {
             planner: "ilqr-swingup".into(),
             preflight: None,
             show_preflight: false,
+            roa: None,
         }
     }
 

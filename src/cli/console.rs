@@ -116,6 +116,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let (presets, skipped) = preset_entries();
     let initial = a.controller.clone().unwrap_or_else(|| "energy-shaping-lqr".into());
     let (controller, _) = build_controller(&initial, &profile).map_err(CliError::input)?;
+    let initial_roa = controller.roa();
     let backend = crate::session::choose_backend(&profile, a.hardware, a.sim).map_err(CliError::Input)?;
     // A can or virtual session is recorded unless asked not to (checked writable before anything runs).
     let rec = a.rec.or_default(&profile, mode != Mode::Sim, &initial)?;
@@ -167,6 +168,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
         .map_err(CliError::failed)?;
     let mut state = AppState::new(mode, ProfileSummary::of(&profile), presets, &initial);
     state.keys = keys;
+    state.roa = initial_roa;
     state.color = std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
     state.planner = a.planner.clone();
     if default_noise {
@@ -390,6 +392,7 @@ impl Jobs {
         let b = self.building.as_ref()?;
         match b.rx.try_recv() {
             Ok(Ok(c)) => {
+                state.roa = c.roa();
                 let cmd = Command::SwitchController(c, b.name.clone());
                 self.building = None;
                 return Some(cmd);
@@ -594,5 +597,21 @@ mod tests {
             std::thread::sleep(Duration::from_millis(5));
         };
         assert!(matches!(cmd, Command::SwitchController(_, ref n) if n == "lqr"), "{cmd:?}");
+        assert_eq!(s.roa, None, "plain lqr has no hand-over region");
+    }
+
+    #[test]
+    fn a_roa_gated_preset_brings_its_ellipse_to_the_console() {
+        let mut jobs = Jobs { build_budget_s: 20.0, ..Jobs::default() };
+        let mut s = state();
+        jobs.start_build("energy-shaping-roa-lqr".into(), &Profile::builtin_sim(&[]).unwrap(), &mut s);
+        let end = std::time::Instant::now() + Duration::from_secs(20);
+        while jobs.poll_build(&mut s).is_none() {
+            assert!(std::time::Instant::now() < end, "{:?}", s.log);
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let e = s.roa.expect("the inside_roa hand-over's ellipse");
+        assert!((e.rho - 0.8 * 3.6).abs() < 0.05, "ρ after the 0.8 factor: {}", e.rho);
+        assert!(e.contains(std::f64::consts::PI, 0.0) && !e.contains(0.0, 0.0));
     }
 }

@@ -8,7 +8,7 @@
 //!             output of the active controller   (the inactive one is also run if compute_both)
 //! ```
 
-use super::traits::{ControlError, Controller, Measurement, Output, check_measurement};
+use super::traits::{ControlError, Controller, Measurement, Output, RoaEllipse, check_measurement};
 use crate::plant::{State, wrap_pi};
 
 /// A switching condition on the measurement.
@@ -60,10 +60,9 @@ impl Condition {
             Condition::Near { state, pos_tol_rad, vel_tol_rad_s } => near(state, *pos_tol_rad, *vel_tol_rad_s),
             Condition::Far { state, pos_tol_rad, vel_tol_rad_s } => !near(state, *pos_tol_rad, *vel_tol_rad_s),
             Condition::After { time_s } => m.time_s >= *time_s,
-            Condition::InsideRoa { rho, s } => s.is_some_and(|s| {
-                let (d, v) = (wrap_pi(m.pos_rad - std::f64::consts::PI), m.vel_rad_s);
-                s[0] * d * d + (s[1] + s[2]) * d * v + s[3] * v * v <= *rho
-            }),
+            Condition::InsideRoa { rho, s } => {
+                s.is_some_and(|s| RoaEllipse { s, rho: *rho }.contains(m.pos_rad, m.vel_rad_s))
+            }
         }
     }
 }
@@ -126,5 +125,11 @@ impl Controller for Combined {
     }
     fn active(&self) -> &'static str {
         if self.b_active { self.b.active() } else { self.a.active() }
+    }
+    fn roa(&self) -> Option<RoaEllipse> {
+        match self.to_b {
+            Condition::InsideRoa { rho, s: Some(s) } => Some(RoaEllipse { s, rho }),
+            _ => self.a.roa().or_else(|| self.b.roa()),
+        }
     }
 }

@@ -34,4 +34,6 @@ pub mod tvlqr;
 
 pub use build::{BuildError, build_controller, resolve_preset};
 pub use preset::{Kind, Preset, PresetSpec};
-pub use traits::{ControlError, Controller, Measurement, Output, ZeroTorque, check_measurement, finite_torque};
+pub use traits::{
+    ControlError, Controller, Measurement, Output, RoaEllipse, ZeroTorque, check_measurement, finite_torque,
+};

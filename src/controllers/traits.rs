@@ -79,6 +79,44 @@ pub enum ControlError {
     },
 }
 
+/// An ellipse {x̄ᵀSx̄ ≤ ρ} around the top, x̄ = [wrap(θ − π), θ̇]: the region of attraction a
+/// controller's hand-over relies on (`pendulum roa`, docs/roa.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoaEllipse {
+    /// S, row-major.
+    pub s: [f64; 4],
+    /// The level ρ (after any safety factor).
+    pub rho: f64,
+}
+
+impl RoaEllipse {
+    /// V = x̄ᵀSx̄ at (θ, θ̇).
+    #[inline]
+    pub fn level(&self, theta_rad: f64, omega_rad_s: f64) -> f64 {
+        let (d, v) = (crate::plant::wrap_pi(theta_rad - std::f64::consts::PI), omega_rad_s);
+        self.s[0] * d * d + (self.s[1] + self.s[2]) * d * v + self.s[3] * v * v
+    }
+
+    /// V ≤ ρ at (θ, θ̇).
+    #[inline]
+    pub fn contains(&self, theta_rad: f64, omega_rad_s: f64) -> bool {
+        self.level(theta_rad, omega_rad_s) <= self.rho
+    }
+
+    /// `n` points (θ, θ̇) of the boundary V = ρ, θ around π (not wrapped), closed.
+    pub fn boundary(&self, n: usize) -> Vec<(f64, f64)> {
+        (0..=n)
+            .map(|k| {
+                let phi = std::f64::consts::TAU * k as f64 / n.max(1) as f64;
+                let (c, s) = (phi.cos(), phi.sin());
+                let q = self.s[0] * c * c + (self.s[1] + self.s[2]) * c * s + self.s[3] * s * s;
+                let r = if q > 0.0 { (self.rho / q).sqrt() } else { 0.0 };
+                (std::f64::consts::PI + r * c, r * s)
+            })
+            .collect()
+    }
+}
+
 /// One control law. Implementations must not block, allocate or log in [`Controller::control`].
 pub trait Controller: Send {
     /// Short name, e.g. `lqr`.
@@ -92,6 +130,10 @@ pub trait Controller: Send {
     /// Name of the law currently acting (differs from `name` for combined controllers).
     fn active(&self) -> &'static str {
         self.name()
+    }
+    /// The region-of-attraction ellipse a hand-over of this controller waits for, if any.
+    fn roa(&self) -> Option<RoaEllipse> {
+        None
     }
 }
 

@@ -124,12 +124,19 @@ fn phase_portrait(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     let pts: Vec<(f64, f64)> = s.phase.iter().map(|&(a, v)| (chart_angle(a), v)).collect();
     let vmax = s.profile.max_velocity_rad_s.min(12.0);
     let goal = [(PI, 0.0)];
-    let data = vec![
+    // the hand-over's region of attraction {x̄ᵀSx̄ ≤ ρ}, drawn around the top
+    let ellipse: Vec<(f64, f64)> = s.roa.map(|e| e.boundary(96)).unwrap_or_default();
+    let mut data = vec![
+        Dataset::default().marker(Marker::Braille).graph_type(GraphType::Line).style(t.target()).data(&ellipse),
         Dataset::default().marker(Marker::Braille).graph_type(GraphType::Scatter).style(t.angle()).data(&pts),
         Dataset::default().marker(Marker::Block).graph_type(GraphType::Scatter).style(t.target()).data(&goal),
     ];
+    if ellipse.is_empty() {
+        data.remove(0);
+    }
+    let title = if s.roa.is_some() { " phase θ/θ̇ ◯ RoA " } else { " phase θ/θ̇ " };
     let chart = Chart::new(data)
-        .block(Block::bordered().title(Span::styled(" phase θ/θ̇ ", t.title())))
+        .block(Block::bordered().title(Span::styled(title, t.title())))
         .x_axis(Axis::default().bounds(ANGLE_AXIS).labels(ANGLE_LABELS))
         .y_axis(Axis::default().bounds([-vmax, vmax]).labels([format!("{:.0}", -vmax), format!("{vmax:.0}")]));
     f.render_widget(chart, area);

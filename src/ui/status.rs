@@ -58,6 +58,7 @@ pub fn render(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
         Span::raw(format!(" rt {:.0}µs miss {} ", x.round_trip_s * 1e6, x.missed_replies)),
         Span::raw(link_text(&x.link)),
         Span::raw(motor_text(x.temperature_c, x.motor_error_code)),
+        roa_span(s, t),
         if x.shadow_rms_rad > s.profile.shadow_warn_rad {
             Span::styled(format!(" MODEL MISMATCH {:.3}rad ", x.shadow_rms_rad), t.alarm())
         } else {
@@ -92,6 +93,20 @@ pub fn hints(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     text += &format!("{} quit {} help", k(Binding::Quit), k(Binding::Help));
     let line = Line::from(vec![Span::styled(" Space/Esc E-STOP ", t.alarm()), Span::styled(text, t.dim())]);
     f.render_widget(Paragraph::new(line), area);
+}
+
+/// Inside or outside the loaded hand-over's region of attraction, with V/ρ (nothing without one).
+fn roa_span(s: &AppState, t: &Theme) -> Span<'static> {
+    let Some(e) = s.roa else { return Span::raw("") };
+    let ratio = e.level(s.latest.pos_rad, s.latest.vel_rad_s) / e.rho;
+    if ratio <= 1.0 {
+        Span::styled(format!("IN RoA V/ρ {ratio:.2} "), t.target())
+    } else {
+        Span::styled(
+            format!("out of RoA V/ρ {} ", if ratio < 100.0 { format!("{ratio:.1}") } else { ">99".into() }),
+            t.dim(),
+        )
+    }
 }
 
 /// The motor's own temperature and error code, where its replies carry them.

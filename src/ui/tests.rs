@@ -93,6 +93,27 @@ screens! {
         s
     };
     preflight_failed => { let mut s = app(Mode::Virtual); s.preflight = Some(failed_preflight()); s.show_preflight = true; s };
+    running_roa => { let mut s = app(Mode::Sim); s.roa = Some(roa_ellipse()); feed(&mut s, SessionState::Running, 6.0); s };
+}
+
+/// The ellipse of controllers/energy-shaping-roa-lqr.toml (0.8·ρ of `pendulum roa` on its LQR).
+fn roa_ellipse() -> crate::controllers::RoaEllipse {
+    crate::controllers::RoaEllipse { s: [7.64, 1.008, 1.008, 0.2348], rho: 2.88 }
+}
+
+#[test]
+fn the_status_bar_says_whether_the_state_is_inside_the_region() {
+    let mut s = app(Mode::Sim);
+    s.roa = Some(roa_ellipse());
+    feed(&mut s, SessionState::Running, 6.0); // ends 0.06 rad short of the top, at rest
+    let screen = snap(&s, 140, 45);
+    assert!(screen.contains("IN RoA V/ρ 0.01"), "{screen}");
+    assert!(screen.contains("◯ RoA"), "the phase portrait names the ellipse");
+    feed(&mut s, SessionState::Running, 0.0); // one sample at the bottom
+    let screen = snap(&s, 140, 45);
+    assert!(screen.contains("out of RoA V/ρ 25.5"), "{screen}");
+    s.roa = None;
+    assert!(!snap(&s, 140, 45).contains("RoA"), "nothing without a region");
 }
 
 fn failed_preflight() -> crate::app::PreflightView {
