@@ -64,6 +64,14 @@ impl Tunable {
     /// Save the edited preset as `dir/controllers/<name>-tuned.toml` (atomic, never over an
     /// existing file: `-tuned-2`, …); relative trajectory paths are made absolute.
     pub fn save(&self, edits: &[Field], dir: &Path) -> Result<PathBuf, String> {
+        let header = format!("# '{}' tuned in the console (edits: {})\n", self.name, describe(edits));
+        self.save_as(edits, dir, &format!("{}-tuned", self.name), &header)
+    }
+
+    /// Save the edited preset as `dir/controllers/<stem>.toml` (atomic, never over an existing
+    /// file: `<stem>-2`, …) with `header` (comment lines) on top; relative trajectory paths are
+    /// made absolute. The saved text must load as a preset again.
+    pub fn save_as(&self, edits: &[Field], dir: &Path, stem: &str, header: &str) -> Result<PathBuf, String> {
         let mut t = self.table.clone();
         for (path, v) in edits {
             set(&mut t, path, *v).ok_or_else(|| format!("'{path}' is not a numeric key"))?;
@@ -74,15 +82,15 @@ impl Tunable {
             let base = self.path.parent().unwrap_or(Path::new("."));
             *traj = base.join(&*traj).display().to_string();
         }
-        let header = format!("# '{}' tuned in the console (edits: {})\n", self.name, describe(edits));
-        let text = header + &toml::to_string(&t).map_err(|e| e.to_string())?;
+        let text = header.to_string() + &toml::to_string(&t).map_err(|e| e.to_string())?;
         let out_dir = dir.join("controllers");
         std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
-        let stem = format!("{}-tuned", self.name);
         let path = (1..)
             .map(|n| out_dir.join(if n == 1 { format!("{stem}.toml") } else { format!("{stem}-{n}.toml") }))
             .find(|p| !p.exists())
             .unwrap_or_else(|| out_dir.join(format!("{stem}.toml")));
+        Preset::from_source(&SourceText::inline(&path.display().to_string(), &text), &path)
+            .map_err(|e| format!("the saved preset would not load: {e}"))?;
         let tmp = path.with_extension("toml.tmp");
         std::fs::write(&tmp, text)
             .and_then(|()| std::fs::rename(&tmp, &path))

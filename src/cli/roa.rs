@@ -66,6 +66,11 @@ pub struct RoaArgs {
     /// Taylor model already refutes (the reference's way; slower, same midpoints).
     #[arg(long)]
     pub no_screen: bool,
+    /// Store ρ in a copy of PRESET (a `combined` preset whose `[switch] when = "inside_roa"`):
+    /// `controllers/<PRESET>-roa.toml` in the working directory (never over a file; found
+    /// before the bundled presets), its `rho_factor` kept.
+    #[arg(long)]
+    pub save_preset: bool,
     /// Write a JSON summary (`-`: stdout).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -92,6 +97,35 @@ fn lqr_weights(name: &str, depth: u32) -> Result<(LqrWeights, Option<f64>), CliE
     }
 }
 
+/// Write ρ into a copy of the combined preset (`--save-preset`).
+/// The preset `--save-preset` will copy: it must have a `[switch] rho`.
+fn preset_to_save(a: &RoaArgs) -> Result<super::console_tune::Tunable, CliError> {
+    let t = super::console_tune::Tunable::load(&a.preset)
+        .map_err(|e| CliError::Input(format!("preset '{}': {e}", a.preset)))?;
+    if !t.fields().iter().any(|(k, _)| k == "switch.rho") {
+        return Err(CliError::Input(format!(
+            "--save-preset: preset '{}' has no [switch] rho (accepted: a combined preset whose [switch] when = \"inside_roa\")",
+            a.preset
+        )));
+    }
+    Ok(t)
+}
+
+/// Write ρ into a copy of the combined preset (`--save-preset`).
+fn save_preset(a: &RoaArgs, profile: &str, limit_nm: f64, rho: f64) -> Result<std::path::PathBuf, CliError> {
+    let t = preset_to_save(a)?;
+    let stem = t.path.file_stem().map_or_else(|| a.preset.clone(), |s| s.to_string_lossy().into_owned());
+    let header = format!(
+        "# '{}' with rho from `pendulum roa {} --method {}` on profile '{profile}' (τmax {limit_nm} N·m): ρ = {rho}\n",
+        a.preset,
+        a.preset,
+        a.method.as_str()
+    );
+    let dir = std::env::current_dir().map_err(|e| CliError::Failed(format!("--save-preset: {e}")))?;
+    t.save_as(&[("switch.rho".into(), rho)], &dir, &format!("{stem}-roa"), &header)
+        .map_err(|e| CliError::Failed(format!("--save-preset: {e}")))
+}
+
 /// Run `pendulum roa`.
 pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
     Files::new().profile(&a.profile).output("--json", a.json.as_deref()).check()?;
@@ -111,6 +145,9 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
     }
     let profile = a.profile.load()?;
     let (weights, preset_limit) = lqr_weights(&a.preset, 0)?;
+    if a.save_preset {
+        preset_to_save(a)?;
+    }
     let limit = profile
         .torque_limit
         .lowered(preset_limit)
@@ -239,6 +276,12 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
             "inside_fraction": v.inside_fraction(),
             "shell_fraction": v.shell_fraction(),
         });
+    }
+    if a.save_preset {
+        let path = save_preset(a, &profile.name, limit.nm(), region.rho)?;
+        let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        report += &format!("\n  saved ρ to {} (load it as '{name}')", path.display());
+        summary["saved_preset"] = json!(path.display().to_string());
     }
     if let Some(path) = &a.json {
         write_json_atomic(path, &summary)?;

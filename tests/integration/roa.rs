@@ -99,3 +99,36 @@ fn roa_of_a_combined_preset_uses_its_lqr() {
     assert_eq!(v["rho"], w["rho"]);
     assert_eq!(v["S"], w["S"]);
 }
+
+#[test]
+fn save_preset_stores_rho_in_a_copy_that_loads() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_in = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_pendulum")).args(args).current_dir(dir.path()).output().unwrap()
+    };
+    let o = run_in(&["roa", "energy-shaping-roa-lqr", "--samples", "2000", "--save-preset", "--json", "-"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let saved = dir.path().join("controllers/energy-shaping-roa-lqr-roa.toml");
+    assert_eq!(j["saved_preset"], saved.display().to_string());
+    let body = std::fs::read_to_string(&saved).unwrap();
+    assert!(body.contains(&format!("rho = {}", f(&j["rho"]))), "{body}");
+    assert!(
+        body.contains("rho_factor = 0.8") && body.starts_with("# 'energy-shaping-roa-lqr' with rho from"),
+        "{body}"
+    );
+    // The copy is found first from the working directory and swings up and balances.
+    let o = run_in(&["sim", "--controller", "energy-shaping-roa-lqr-roa", "--tf", "10", "--json", "-"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let sim: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let theta = f(&sim["final_state"][0]);
+    assert!((theta.rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI).abs() < 0.05, "{sim}");
+    // Never over an existing file.
+    let o = run_in(&["roa", "energy-shaping-roa-lqr", "--samples", "100", "--save-preset"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(dir.path().join("controllers/energy-shaping-roa-lqr-roa-2.toml").exists());
+    // A preset with no [switch] rho is refused before anything is computed or written.
+    let o = run_in(&["roa", "lqr", "--save-preset"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("has no [switch] rho"), "{}", text(&o));
+}

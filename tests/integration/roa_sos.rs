@@ -69,7 +69,16 @@ fn sos_line_search_matches_the_reference_and_returns_a_verified_level() {
     // more midpoint than clarabel.
     check_against_reference("sos-line-search", 2e-3);
     let j = sos_json("sos-line-search", 1.0, &[]);
-    assert_eq!(j["sdps"], 20);
+    // The screen decides the midpoints above a counterexample without an SDP (measured: 13 of
+    // 20 at 1 N·m); without it all 20 are solved, and ρ is the same.
+    let refuted = j["screen"]["refuted_midpoints"].as_u64().unwrap();
+    assert_eq!(j["sdps"].as_u64().unwrap() + refuted, 20);
+    assert!(refuted >= 7, "{}", j["screen"]);
+    assert!(f(&j["screen"]["rho_upper"]) >= f(&j["rho"]));
+    let unscreened = sos_json("sos-line-search", 1.0, &["--no-screen"]);
+    assert_eq!(unscreened["sdps"], 20);
+    assert_eq!(unscreened["screen"], Value::Null);
+    assert_eq!(f(&unscreened["rho"]), f(&j["rho"]));
     assert!(f(&j["rho_last_tested"]) >= f(&j["rho"]));
     // The verified level is at most one bisection step (100/2²⁰) below the last midpoint.
     assert!(f(&j["rho_last_tested"]) - f(&j["rho"]) <= 100.0 / 2f64.powi(20) + 1e-12);
