@@ -15,8 +15,9 @@ use std::path::{Component, Path, PathBuf};
 pub const BUNDLE_ROOT: &str = "<bundled>";
 
 /// `(repository path, contents)` of every bundled file.
-pub const FILES: [(&str, &str); 45] = [
+pub const FILES: [(&str, &str); 46] = [
     ("controllers/energy-shaping-lqr.toml", include_str!("../controllers/energy-shaping-lqr.toml")),
+    ("controllers/energy-shaping-near-lqr.toml", include_str!("../controllers/energy-shaping-near-lqr.toml")),
     ("controllers/energy-shaping-roa-lqr.toml", include_str!("../controllers/energy-shaping-roa-lqr.toml")),
     ("controllers/energy-shaping.toml", include_str!("../controllers/energy-shaping.toml")),
     ("controllers/gravity-compensation.toml", include_str!("../controllers/gravity-compensation.toml")),
