@@ -56,7 +56,7 @@ fn sos_equality_matches_the_reference() {
     if !require(Tool::Sos, "sos_equality_matches_the_reference") {
         return;
     }
-    // Measured: within 2e-8 of the reference's CSDP optimum at all three limits.
+    // Measured: within 1.5e-7 of the reference's CSDP optimum at all three limits.
     check_against_reference("sos-equality", 1e-4);
 }
 
