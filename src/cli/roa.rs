@@ -8,6 +8,7 @@
 use super::CliError;
 use super::common::{ProfileArgs, is_stdout};
 use super::paths::{Files, write_json_atomic};
+use crate::analysis::plot::roa::{EllipseCurve, plot_roa};
 use crate::controllers::lqr::LqrWeights;
 use crate::controllers::{Preset, PresetSpec, resolve_preset};
 use crate::roa::{self, GOAL_ANGLE_RAD, GOAL_VEL_RAD_S, HOLD_S, VERIFY_DT_S, VERIFY_TF_S, sos};
@@ -71,6 +72,10 @@ pub struct RoaArgs {
     /// before the bundled presets), its `rho_factor` kept.
     #[arg(long)]
     pub save_preset: bool,
+    /// Draw the ellipse (and, with --verify, the simulated level; for the line search the
+    /// screen's counterexample) in the phase plane into a PNG.
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
     /// Write a JSON summary (`-`: stdout).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -128,7 +133,7 @@ fn save_preset(a: &RoaArgs, profile: &str, limit_nm: f64, rho: f64) -> Result<st
 
 /// Run `pendulum roa`.
 pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
-    Files::new().profile(&a.profile).output("--json", a.json.as_deref()).check()?;
+    Files::new().profile(&a.profile).output("--json", a.json.as_deref()).output("--plot", a.plot.as_deref()).check()?;
     let samples = match (a.method, a.samples) {
         (Method::Sampling, None) => DEFAULT_SAMPLES,
         (Method::Sampling, Some(0)) => {
@@ -156,6 +161,7 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
         .map_err(|e| CliError::Input(format!("preset '{}' on profile '{}': {e}", a.preset, profile.name)))?;
     let plant = profile.reference_plant();
     let t0 = Instant::now();
+    let mut screen_point = None;
     let (region, method_json, method_line) = match a.method {
         Method::Sampling => {
             let region = roa::najafi(&plant, &lqr, samples, a.seed).map_err(CliError::input)?;
@@ -191,6 +197,7 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
                     "\n  last verified rho {:.10}; last tested midpoint {:.10} (the reference returns that one)",
                     est.rho, est.rho_last_tested
                 );
+                screen_point = est.refutation.map(|r| (r.point, r.level));
                 if let Some(r) = est.refutation {
                     line += &format!(
                         "\n  screen: V̇ ≥ 0 at x̄ = [{:.6}, {:.6}] (V = {:.10}) refutes every ρ ≥ that; {} of {} midpoints decided without an SDP",
@@ -276,6 +283,28 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
             "inside_fraction": v.inside_fraction(),
             "shell_fraction": v.shell_fraction(),
         });
+    }
+    if let Some(out) = &a.plot {
+        let mut curves = vec![EllipseCurve {
+            s: region.s,
+            level: region.rho,
+            label: format!("{}: ρ = {:.5}", a.method.as_str(), region.rho),
+            dashed: false,
+        }];
+        if let Some(level) = summary["verify"]["simulated_level"].as_f64().filter(|l| *l > 0.0) {
+            curves.push(EllipseCurve {
+                s: region.s,
+                level,
+                label: format!("simulated level L = {level:.5}"),
+                dashed: true,
+            });
+        }
+        let points: Vec<([f64; 2], String)> =
+            screen_point.map(|(p, v)| (p, format!("V̇ ≥ 0 on the Taylor model (V = {v:.5})"))).into_iter().collect();
+        let title = format!("region of attraction of '{}' (τmax {} N·m)", a.preset, limit.nm());
+        plot_roa(&curves, &points, &title, out)
+            .map_err(|e| CliError::Failed(format!("--plot {}: {e}", out.display())))?;
+        report += &format!("\n  wrote {}", out.display());
     }
     if a.save_preset {
         let path = save_preset(a, &profile.name, limit.nm(), region.rho)?;

@@ -132,3 +132,17 @@ fn save_preset_stores_rho_in_a_copy_that_loads() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("has no [switch] rho"), "{}", text(&o));
 }
+
+#[test]
+fn roa_plot_writes_a_png_of_the_ellipse() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("roa.png");
+    let o = pendulum(&["roa", "lqr", "--samples", "500", "--verify", "20", "--plot", png.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let bytes = std::fs::read(&png).unwrap();
+    assert!(bytes.starts_with(b"\x89PNG") && bytes.len() > 10_000, "{} bytes", bytes.len());
+    // An unwritable place is refused before anything is computed.
+    let o = pendulum(&["roa", "lqr", "--plot", "/nonexistent-dir/roa.png"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("--plot"), "{}", text(&o));
+}

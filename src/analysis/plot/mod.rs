@@ -1,11 +1,13 @@
 //! PNG plots (plotters, text from a bundled font): a run's time series ([`run`]), a
-//! controller's policy over the state space ([`policy`]), and benchmark bar charts ([`bench`](mod@bench)).
+//! controller's policy over the state space ([`policy`]), benchmark bar charts ([`bench`](mod@bench))
+//! and a region of attraction's ellipses ([`roa`]).
 //!
 //! Text is drawn by plotters' own `ab_glyph` renderer with DejaVu Sans compiled into the
 //! binary ([`backend`] registers it as "sans-serif"): no fontconfig, no system font.
 
 pub mod bench;
 pub mod policy;
+pub mod roa;
 pub mod run;
 
 use plotters::prelude::BitMapBackend;
