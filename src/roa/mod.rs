@@ -15,6 +15,7 @@
 //! LAPACK's `dsyevd` on a 2×2 (its `dlaev2` rotation, ascending order), so the eigenvector
 //! signs, and with them every sample, are those of numpy.
 
+pub mod closed_loop;
 pub mod poly;
 pub mod refute;
 pub mod sdp;

@@ -13,8 +13,8 @@
 //! (evaluated by Horner's rule). The least failing V over all rays is an upper bound on every
 //! certifiable ρ; it is a real counterexample, so a coarse grid can only make it less tight.
 
+use super::closed_loop::{ClosedLoop, EPSILON, RHO_MAX};
 use super::poly::Poly;
-use super::sos::{ClosedLoop, EPSILON, RHO_MAX};
 
 /// Rays searched.
 pub const RAYS: usize = 720;

@@ -24,17 +24,10 @@
 //! the reference's line search returns the last *tested* midpoint, which may be one that
 //! failed; [`line_search`] returns the last one that was verified, and reports both.
 
+pub use super::closed_loop::{BISECTIONS, ClosedLoop, EPSILON, RHO_MAX};
 use super::poly::{LinPoly, Poly};
 use super::refute::{Refutation, refute};
 use super::sdp::{SdpError, SdpStatus, SosProgram};
-use crate::plant::PendulumParams;
-
-/// The reference's ε in `rhoVerification` (written `10e-10`).
-pub const EPSILON: f64 = 1e-9;
-/// The line search's bracket [0, RHO_MAX].
-pub const RHO_MAX: f64 = 100.0;
-/// The line search's number of bisections.
-pub const BISECTIONS: usize = 20;
 
 /// Why an SOS estimate failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -50,60 +43,6 @@ pub enum SosError {
         "the line search verified no ρ in (0, {RHO_MAX}]: the smallest tested, {0:.3e}, failed (solver: {1}); the region is smaller than the bisection resolves, or the closed loop is not stable"
     )]
     NothingVerified(f64, String),
-}
-
-/// The closed loop's polynomials around the top.
-#[derive(Debug, Clone)]
-pub struct ClosedLoop {
-    /// V = x̄ᵀSx̄.
-    pub v: Poly,
-    /// ū = −K·x̄.
-    pub u_bar: Poly,
-    /// V̇ with u = ū.
-    pub vdot: Poly,
-    /// V̇ with u = −τmax.
-    pub vdot_minus: Poly,
-    /// V̇ with u = +τmax.
-    pub vdot_plus: Poly,
-    /// τmax, N·m.
-    pub torque_limit_nm: f64,
-    /// S, row-major.
-    pub s: [f64; 4],
-}
-
-impl ClosedLoop {
-    /// The polynomials for the LQR (K, S row-major) on `params` with limit τmax.
-    pub fn new(params: &PendulumParams, torque_limit_nm: f64, k: [f64; 2], s: [f64; 4]) -> Self {
-        let x0 = Poly::var(0);
-        let x1 = Poly::var(1);
-        let t_sin = x0
-            .scale(-1.0)
-            .add(&x0.pow(3).scale(1.0 / 6.0))
-            .sub(&x0.pow(5).scale(1.0 / 120.0))
-            .add(&x0.pow(7).scale(1.0 / 5040.0));
-        let u_bar = x0.scale(-k[0]).sub(&x1.scale(k[1]));
-        let mgl = params.mass_kg * params.gravity_m_s2 * params.length_m;
-        let inertia = params.inertia_kgm2;
-        let accel = |u: &Poly| u.sub(&x1.scale(params.damping_nms)).sub(&t_sin.scale(mgl)).scale(1.0 / inertia);
-        let v = x0.pow(2).scale(s[0]).add(&x0.mul(&x1).scale(s[1] + s[2])).add(&x1.pow(2).scale(s[3]));
-        let (dv0, dv1) = (v.deriv(0), v.deriv(1));
-        let vdot_of = |u: &Poly| dv0.mul(&x1).add(&dv1.mul(&accel(u)));
-        Self {
-            vdot: vdot_of(&u_bar),
-            vdot_minus: vdot_of(&Poly::constant(-torque_limit_nm)),
-            vdot_plus: vdot_of(&Poly::constant(torque_limit_nm)),
-            v,
-            u_bar,
-            torque_limit_nm,
-            s,
-        }
-    }
-
-    /// (τ + ū, −τ − ū, ū − τ, τ − ū): the saturation boundaries as the reference writes them.
-    fn bounds(&self) -> [Poly; 4] {
-        let t = Poly::constant(self.torque_limit_nm);
-        [t.add(&self.u_bar), t.add(&self.u_bar).scale(-1.0), self.u_bar.sub(&t), t.sub(&self.u_bar)]
-    }
 }
 
 /// A solved SOS estimate.
@@ -265,6 +204,7 @@ pub fn equality(cl: &ClosedLoop) -> Result<SosEstimate, SosError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plant::PendulumParams;
 
     fn loop_1nm() -> ClosedLoop {
         // The reference's case: S and K of Q diag(10, 1), R 1 on m 0.57288, l 0.5, b 0.15.
