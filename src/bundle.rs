@@ -15,7 +15,7 @@ use std::path::{Component, Path, PathBuf};
 pub const BUNDLE_ROOT: &str = "<bundled>";
 
 /// `(repository path, contents)` of every bundled file.
-pub const FILES: [(&str, &str); 46] = [
+pub const FILES: [(&str, &str); 48] = [
     ("controllers/energy-shaping-lqr.toml", include_str!("../controllers/energy-shaping-lqr.toml")),
     ("controllers/energy-shaping-near-lqr.toml", include_str!("../controllers/energy-shaping-near-lqr.toml")),
     ("controllers/energy-shaping-roa-lqr.toml", include_str!("../controllers/energy-shaping-roa-lqr.toml")),
@@ -41,6 +41,7 @@ pub const FILES: [(&str, &str); 46] = [
     ("controllers/pid-dircol.toml", include_str!("../controllers/pid-dircol.toml")),
     ("controllers/pid.toml", include_str!("../controllers/pid.toml")),
     ("controllers/sysid-excitation.toml", include_str!("../controllers/sysid-excitation.toml")),
+    ("controllers/tvlqr-dircol-n60.toml", include_str!("../controllers/tvlqr-dircol-n60.toml")),
     ("controllers/tvlqr-ddp.toml", include_str!("../controllers/tvlqr-ddp.toml")),
     ("controllers/tvlqr-dircol.toml", include_str!("../controllers/tvlqr-dircol.toml")),
     ("controllers/tvlqr-lqr.toml", include_str!("../controllers/tvlqr-lqr.toml")),
@@ -68,6 +69,7 @@ pub const FILES: [(&str, &str); 46] = [
     ("data/leaderboard/leaderboard-dircol.csv", include_str!("../data/leaderboard/leaderboard-dircol.csv")),
     ("data/leaderboard/leaderboard-ilqr.csv", include_str!("../data/leaderboard/leaderboard-ilqr.csv")),
     ("data/sysid/excitation.csv", include_str!("../data/sysid/excitation.csv")),
+    ("data/funnel/dircol-n60.csv", include_str!("../data/funnel/dircol-n60.csv")),
 ];
 
 /// The user's configuration directory for `kind` (`controllers`, `planners`, `profiles`):

@@ -10,6 +10,7 @@ pub mod console_plan;
 pub mod console_tune;
 pub mod controllers;
 pub mod filter;
+pub mod funnel;
 pub mod leaderboard;
 pub mod motor;
 pub mod motor_tools;
@@ -70,8 +71,10 @@ pub enum Command {
     Filter(filter::FilterArgs),
     /// Identify J, m·cₓ, friction and torque offset from a recording (the reference's model).
     Sysid(sysid::SysidArgs),
-    /// Region of attraction of an LQR preset by sampling (Najafi's method, as the reference).
+    /// Region of attraction of an LQR preset: sampling or the SOS programs, as the reference.
     Roa(roa::RoaArgs),
+    /// The funnel (time-varying region of attraction) of a TVLQR preset along its trajectory.
+    Funnel(funnel::FunnelArgs),
 }
 
 /// Parse arguments, run, and map errors to exit codes (2: bad input, 1: failure).
@@ -101,6 +104,7 @@ pub fn main() -> ExitCode {
         Some(Command::Filter(a)) => filter::run(&a),
         Some(Command::Sysid(a)) => sysid::run(&a),
         Some(Command::Roa(a)) => roa::run(&a),
+        Some(Command::Funnel(a)) => funnel::run(&a),
         None => console::run(&console::ConsoleArgs::default()),
     };
     match result {

@@ -66,7 +66,7 @@ pub enum BuildError {
         /// The values.
         source: crate::actuator::LimitAbove,
     },
-    /// The MPC's solver could not be set up.
+    /// The MPC's solver could not be set up, or the preset is not of the kind a tool needs.
     #[error("preset '{preset}': {reason}")]
     Planner {
         /// Preset name.
@@ -128,6 +128,22 @@ pub fn build_controller(
     let preset = Preset::load(&path)?;
     let c = build_from_preset(&preset, &profile.pendulum, profile.torque_limit, 0)?;
     Ok((c, Some(preset)))
+}
+
+/// The TVLQR of a `tvlqr` preset (its concrete type, for the funnel tools), on `model` with the
+/// profile's `limit` (lowered by the preset's own).
+pub fn build_tvlqr(preset: &Preset, model: &PendulumParams, limit: TorqueLimit) -> Result<Tvlqr, BuildError> {
+    let PresetSpec::Tvlqr { trajectory, weights } = &preset.spec else {
+        return Err(BuildError::Planner {
+            preset: preset.name.clone(),
+            reason: format!("is of kind '{}' (accepted: a 'tvlqr' preset)", preset.kind.as_str()),
+        });
+    };
+    let limit = limit
+        .lowered(preset.torque_limit_nm)
+        .map_err(|source| BuildError::TorqueLimit { path: preset.path.display().to_string(), source })?;
+    Tvlqr::new(*model, limit, load_traj(preset, trajectory)?, *weights)
+        .map_err(|source| BuildError::Riccati { preset: preset.name.clone(), source })
 }
 
 fn load_traj(preset: &Preset, path: &Path) -> Result<Arc<Trajectory>, BuildError> {

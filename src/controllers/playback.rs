@@ -40,12 +40,14 @@ pub struct Follower {
     counter: usize,
     cursor: TrajCursor,
     t_origin_s: Option<f64>,
+    /// Trajectory time of the first call after a reset (`None`: the trajectory's start).
+    start_s: Option<f64>,
 }
 
 impl Follower {
     /// A follower at the start of `traj`.
     pub fn new(traj: Arc<Trajectory>, playback: Playback) -> Self {
-        Self { traj, playback, counter: 0, cursor: TrajCursor::new(), t_origin_s: None }
+        Self { traj, playback, counter: 0, cursor: TrajCursor::new(), t_origin_s: None, start_s: None }
     }
 
     /// Back to the start.
@@ -53,6 +55,12 @@ impl Follower {
         self.counter = 0;
         self.cursor.reset();
         self.t_origin_s = None;
+    }
+
+    /// Play back from trajectory time `t_s` on ([`Playback::Time`]): the first call after each
+    /// reset is at `t_s` of the trajectory (used to simulate from a knot; kept across resets).
+    pub fn set_start_s(&mut self, t_s: f64) {
+        self.start_s = Some(t_s);
     }
 
     /// The trajectory.
@@ -64,7 +72,7 @@ impl Follower {
     #[inline]
     pub fn relative_time_s(&mut self, time_s: f64) -> f64 {
         let origin = *self.t_origin_s.get_or_insert(time_s);
-        time_s - origin + self.traj.start_time_s()
+        time_s - origin + self.start_s.unwrap_or_else(|| self.traj.start_time_s())
     }
 
     /// The desired point for this call (advances the row counter), `None` after the end.

@@ -85,6 +85,17 @@ impl Tvlqr {
         &self.goal_lqr
     }
 
+    /// The nominal trajectory (its rows are the knots of `s_knots` and `gains`).
+    pub fn trajectory(&self) -> &Trajectory {
+        self.follower.trajectory()
+    }
+
+    /// Follow the nominal from its time `t_s` on (the first call after each reset is at `t_s`),
+    /// to simulate from a knot as the reference's time-indexed TVLQR does.
+    pub fn set_start_time_s(&mut self, t_s: f64) {
+        self.follower.set_start_s(t_s);
+    }
+
     fn gain_at(&self, idx: usize, t_s: f64) -> [f64; 2] {
         let time = self.follower.trajectory().time_s();
         if idx + 1 >= time.len() {

@@ -16,6 +16,7 @@
 //! signs, and with them every sample, are those of numpy.
 
 pub mod closed_loop;
+pub mod funnel;
 pub mod poly;
 pub mod refute;
 pub mod sdp;

@@ -12,6 +12,7 @@ fn every_shipped_file_is_bundled_as_it_is() {
         ("data/reference/trajectories", "csv"),
         ("data/leaderboard", "csv"),
         ("data/sysid", "csv"),
+        ("data/funnel", "csv"),
     ] {
         for e in std::fs::read_dir(repo(dir)).unwrap().flatten() {
             let p = e.path();

@@ -9,6 +9,7 @@ mod cli;
 mod closed_loop;
 mod console;
 mod fixtures;
+mod funnel;
 mod golden;
 mod ident;
 mod inputs;

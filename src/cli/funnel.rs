@@ -1,0 +1,204 @@
+//! `pendulum funnel PRESET`: the funnel {x̄ᵀS(t)x̄ ≤ ρ(t)} of a TVLQR preset along its nominal
+//! trajectory (`docs/funnels.md`), by the reference's probabilistic method; `--out` writes the
+//! reference's funnel CSV, `--verify N` simulates N starts inside the funnel at chosen knots.
+
+use super::CliError;
+use super::common::{ProfileArgs, is_stdout};
+use super::paths::{Files, write_json_atomic};
+use crate::controllers::build::{build_tvlqr, resolve_preset};
+use crate::controllers::preset::Preset;
+use crate::roa::{self, funnel};
+use clap::{Args, ValueEnum};
+use serde_json::json;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Funnel method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FunnelMethod {
+    /// Simulations backwards over the knots (the reference's `TVprobRhoComputation`).
+    Probabilistic,
+}
+
+/// Arguments of `pendulum funnel`.
+#[derive(Debug, Clone, Args)]
+pub struct FunnelArgs {
+    /// A `tvlqr` preset (name or path).
+    pub preset: String,
+    /// Profile and overrides.
+    #[command(flatten)]
+    pub profile: ProfileArgs,
+    /// Method.
+    #[arg(long, value_enum, default_value = "probabilistic")]
+    pub method: FunnelMethod,
+    /// Simulations per knot (≥ 1).
+    #[arg(long, default_value_t = 100)]
+    pub simulations: usize,
+    /// Seed of the samples (numpy's legacy generator).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    /// ρ at the last knot: a number, or `sampling` / `sos-equality` (the top LQR's estimate,
+    /// `pendulum roa`; the reference uses sos-equality). Default: sos-equality when this build
+    /// has the SDP solver, else sampling.
+    #[arg(long)]
+    pub rho_final: Option<String>,
+    /// Knots: N equally spaced times over the nominal (the reference's N = 60); default: the
+    /// nominal's rows.
+    #[arg(long, value_name = "N")]
+    pub knots: Option<usize>,
+    /// Write the funnel CSV (the reference's format).
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: Option<PathBuf>,
+    /// Simulate N starts inside the funnel at each knot of --verify-knots.
+    #[arg(long, value_name = "N")]
+    pub verify: Option<usize>,
+    /// The knots --verify starts from (default: 0, 20, 40, … as the reference's example).
+    #[arg(long, value_delimiter = ',', value_name = "K,K,…")]
+    pub verify_knots: Option<Vec<usize>>,
+    /// Write a JSON summary (`-`: stdout).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+}
+
+/// ρ_f and where it came from.
+fn rho_final(
+    a: &FunnelArgs,
+    plant: &crate::plant::ReferencePlant,
+    params: &crate::plant::PendulumParams,
+    lqr: &crate::controllers::lqr::Lqr,
+    limit_nm: f64,
+) -> Result<(f64, String), CliError> {
+    let default = if cfg!(feature = "sos") { "sos-equality" } else { "sampling" };
+    let spec = a.rho_final.clone().unwrap_or_else(|| default.to_string());
+    match spec.as_str() {
+        "sampling" => {
+            let r = roa::najafi(plant, lqr, super::roa::DEFAULT_SAMPLES, 0).map_err(CliError::failed)?;
+            Ok((r.rho, format!("sampling ({} samples, seed 0) of the goal LQR", super::roa::DEFAULT_SAMPLES)))
+        }
+        "sos-equality" => {
+            let (s, k) = (lqr.s(), lqr.k());
+            let cl =
+                roa::sos::ClosedLoop::new(params, limit_nm, [k[0], k[1]], [s[(0, 0)], s[(0, 1)], s[(1, 0)], s[(1, 1)]]);
+            let e = roa::sos::equality(&cl).map_err(|e| CliError::failed(format!("--rho-final sos-equality: {e}")))?;
+            Ok((e.rho, "sos-equality of the goal LQR".into()))
+        }
+        other => match other.parse::<f64>() {
+            Ok(v) if v.is_finite() && v > 0.0 => Ok((v, "given".into())),
+            _ => Err(CliError::Input(format!(
+                "--rho-final '{other}' (accepted: a number > 0, 'sampling' or 'sos-equality')"
+            ))),
+        },
+    }
+}
+
+/// Run `pendulum funnel`.
+pub fn run(a: &FunnelArgs) -> Result<ExitCode, CliError> {
+    Files::new().profile(&a.profile).output("--out", a.out.as_deref()).output("--json", a.json.as_deref()).check()?;
+    if a.simulations == 0 {
+        return Err(CliError::Input("--simulations 0: the number of simulations per knot must be ≥ 1".into()));
+    }
+    if a.verify == Some(0) {
+        return Err(CliError::Input("--verify 0: the number of starts must be ≥ 1".into()));
+    }
+    let profile = a.profile.load()?;
+    let path = resolve_preset(&a.preset, None).map_err(|e| CliError::Input(format!("preset '{}': {e}", a.preset)))?;
+    let preset = Preset::load(&path).map_err(|e| CliError::Input(format!("preset '{}': {e}", a.preset)))?;
+    let tvlqr = build_tvlqr(&preset, &profile.pendulum, profile.torque_limit)
+        .map_err(|e| CliError::Input(format!("preset '{}' on profile '{}': {e}", a.preset, profile.name)))?;
+    if a.knots.is_some_and(|n| n < 2) {
+        return Err(CliError::Input("--knots: a funnel needs at least 2 knots".into()));
+    }
+    let n_knots = a.knots.unwrap_or_else(|| tvlqr.trajectory().len());
+    if n_knots < 2 {
+        return Err(CliError::Input(format!(
+            "preset '{}': its trajectory has {n_knots} knot(s); a funnel needs at least 2",
+            a.preset
+        )));
+    }
+    let knots: Vec<usize> = match &a.verify_knots {
+        Some(k) => {
+            if let Some(bad) = k.iter().find(|&&k| k >= n_knots) {
+                return Err(CliError::Input(format!(
+                    "--verify-knots {bad}: the trajectory has knots 0 … {} (accepted: 0 ≤ k < {n_knots})",
+                    n_knots - 1
+                )));
+            }
+            k.clone()
+        }
+        None => (0..n_knots).step_by(20).collect(),
+    };
+    let plant = profile.reference_plant();
+    let limit = profile.torque_limit.lowered(preset.torque_limit_nm).unwrap_or(profile.torque_limit);
+    let (rho_f, rho_f_source) = rho_final(a, &plant, &profile.pendulum, tvlqr.goal_lqr(), limit.nm())?;
+    let t0 = Instant::now();
+    let f = funnel::probabilistic(&plant, &tvlqr, a.knots, rho_f, a.simulations, a.seed).map_err(CliError::failed)?;
+    let solve_time_s = t0.elapsed().as_secs_f64();
+    let mut report = format!(
+        "funnel of '{}' on profile '{}' (τmax {} N·m), probabilistic, {} knots, {} simulations per knot, seed {}:\n  \
+         ρ_f = {:.6} ({rho_f_source})\n  ρ(t₀) = {:.6}, S(t₀) = [[{:.4}, {:.4}], [{:.4}, {:.4}]]\n  \
+         ρ over the knots: min {:.6}, max {:.6}\n  solve time {:.3} s",
+        a.preset,
+        profile.name,
+        limit.nm(),
+        n_knots,
+        a.simulations,
+        a.seed,
+        rho_f,
+        f.rho[0],
+        f.s[0][0],
+        f.s[0][1],
+        f.s[0][2],
+        f.s[0][3],
+        f.rho.iter().copied().fold(f64::INFINITY, f64::min),
+        f.rho.iter().copied().fold(0.0, f64::max),
+        solve_time_s
+    );
+    let mut summary = json!({
+        "method": "probabilistic",
+        "preset": a.preset,
+        "profile": profile.name,
+        "torque_limit_nm": limit.nm(),
+        "knots": n_knots,
+        "simulations": a.simulations,
+        "seed": a.seed,
+        "rho_final": rho_f,
+        "rho_final_source": rho_f_source,
+        "time_s": f.time_s,
+        "rho": f.rho,
+        "S": f.s,
+        "solve_time_s": solve_time_s,
+    });
+    if let Some(n) = a.verify {
+        let checks =
+            funnel::verify_funnel(&plant, &tvlqr, &f, &knots, n, a.seed.wrapping_add(1)).map_err(CliError::failed)?;
+        report +=
+            &format!("\n  verification ({n} starts per knot, knot by knot to the end, then 5 s under the goal LQR):");
+        for c in &checks {
+            report += &format!(
+                "\n    knot {:>3} (t = {:.3} s): stayed in the funnel {}/{n}, reached the goal {}/{n}",
+                c.knot, f.time_s[c.knot], c.stayed, c.reached
+            );
+        }
+        summary["verify"] = json!(
+            checks
+                .iter()
+                .map(|c| json!({"knot": c.knot, "time_s": f.time_s[c.knot], "starts": n,
+                "stayed_fraction": c.stayed as f64 / n as f64, "reached_fraction": c.reached as f64 / n as f64}))
+                .collect::<Vec<_>>()
+        );
+    }
+    if let Some(out) = &a.out {
+        super::paths::write_atomic_with(out, |tmp| std::fs::write(tmp, f.to_csv()))?;
+        report += &format!("\n  wrote {}", out.display());
+    }
+    if let Some(path) = &a.json {
+        write_json_atomic(path, &summary)?;
+    }
+    if a.json.as_deref().is_some_and(is_stdout) {
+        errln!("{report}");
+    } else {
+        outln!("{report}");
+    }
+    Ok(ExitCode::SUCCESS)
+}
