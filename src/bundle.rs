@@ -15,7 +15,7 @@ use std::path::{Component, Path, PathBuf};
 pub const BUNDLE_ROOT: &str = "<bundled>";
 
 /// `(repository path, contents)` of every bundled file.
-pub const FILES: [(&str, &str); 48] = [
+pub const FILES: [(&str, &str); 49] = [
     ("controllers/energy-shaping-lqr.toml", include_str!("../controllers/energy-shaping-lqr.toml")),
     ("controllers/energy-shaping-near-lqr.toml", include_str!("../controllers/energy-shaping-near-lqr.toml")),
     ("controllers/energy-shaping-roa-lqr.toml", include_str!("../controllers/energy-shaping-roa-lqr.toml")),
@@ -70,6 +70,7 @@ pub const FILES: [(&str, &str); 48] = [
     ("data/leaderboard/leaderboard-ilqr.csv", include_str!("../data/leaderboard/leaderboard-ilqr.csv")),
     ("data/sysid/excitation.csv", include_str!("../data/sysid/excitation.csv")),
     ("data/funnel/dircol-n60.csv", include_str!("../data/funnel/dircol-n60.csv")),
+    ("data/funnel/tvlqr-dircol-n60-funnel.csv", include_str!("../data/funnel/tvlqr-dircol-n60-funnel.csv")),
 ];
 
 /// The user's configuration directory for `kind` (`controllers`, `planners`, `profiles`):

@@ -168,6 +168,21 @@ pub struct AppState {
     pub show_preflight: bool,
     /// The region-of-attraction ellipse of the loaded controller's hand-over, if it has one.
     pub roa: Option<crate::controllers::RoaEllipse>,
+    /// The loaded TVLQR's funnel, if its preset has one.
+    pub funnel: Option<std::sync::Arc<crate::controllers::FunnelTrack>>,
+}
+
+impl AppState {
+    /// The funnel knot of the acting TVLQR's desired state and V/ρ there, while it acts.
+    pub fn funnel_slice(&self) -> Option<(usize, f64)> {
+        let f = self.funnel.as_ref()?;
+        let x = &self.latest;
+        if x.controller != "tvlqr" || !x.state.is_running() {
+            return None;
+        }
+        let k = f.nearest_knot(x.des_pos_rad, x.des_vel_rad_s)?;
+        Some((k, f.level_ratio(k, x.pos_rad, x.vel_rad_s)))
+    }
 }
 
 /// The live-tuning editor: the loaded preset's numeric keys, the edits so far and the value
@@ -304,6 +319,7 @@ impl AppState {
             preflight: None,
             show_preflight: false,
             roa: None,
+            funnel: None,
         }
     }
 

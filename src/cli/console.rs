@@ -116,7 +116,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let (presets, skipped) = preset_entries();
     let initial = a.controller.clone().unwrap_or_else(|| "energy-shaping-lqr".into());
     let (controller, _) = build_controller(&initial, &profile).map_err(CliError::input)?;
-    let initial_roa = controller.roa();
+    let (initial_roa, initial_funnel) = (controller.roa(), controller.funnel());
     let backend = crate::session::choose_backend(&profile, a.hardware, a.sim).map_err(CliError::Input)?;
     // A can or virtual session is recorded unless asked not to (checked writable before anything runs).
     let rec = a.rec.or_default(&profile, mode != Mode::Sim, &initial)?;
@@ -169,6 +169,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let mut state = AppState::new(mode, ProfileSummary::of(&profile), presets, &initial);
     state.keys = keys;
     state.roa = initial_roa;
+    state.funnel = initial_funnel;
     state.color = std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
     state.planner = a.planner.clone();
     if default_noise {
@@ -393,6 +394,7 @@ impl Jobs {
         match b.rx.try_recv() {
             Ok(Ok(c)) => {
                 state.roa = c.roa();
+                state.funnel = c.funnel();
                 let cmd = Command::SwitchController(c, b.name.clone());
                 self.building = None;
                 return Some(cmd);
@@ -610,8 +612,25 @@ mod tests {
             assert!(std::time::Instant::now() < end, "{:?}", s.log);
             std::thread::sleep(Duration::from_millis(5));
         }
+        assert!(s.funnel.is_none());
         let e = s.roa.expect("the inside_roa hand-over's ellipse");
         assert!((e.rho - 0.8 * 3.6).abs() < 0.05, "ρ after the 0.8 factor: {}", e.rho);
         assert!(e.contains(std::f64::consts::PI, 0.0) && !e.contains(0.0, 0.0));
+    }
+
+    #[test]
+    fn a_tvlqr_preset_with_a_funnel_brings_it_to_the_console() {
+        let mut jobs = Jobs { build_budget_s: 20.0, ..Jobs::default() };
+        let mut s = state();
+        jobs.start_build("tvlqr-dircol-n60".into(), &Profile::builtin_sim(&[]).unwrap(), &mut s);
+        let end = std::time::Instant::now() + Duration::from_secs(20);
+        while jobs.poll_build(&mut s).is_none() {
+            assert!(std::time::Instant::now() < end, "{:?}", s.log);
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let f = s.funnel.as_ref().expect("the preset's funnel");
+        assert_eq!((f.x0.len(), f.rho.len(), f.s.len()), (60, 60, 60));
+        assert_eq!(f.x0[0], (0.0, 0.0));
+        assert!((f.x0[59].0 - std::f64::consts::PI).abs() < 1e-6, "{:?}", f.x0[59]);
     }
 }

@@ -5,6 +5,7 @@
 use super::CliError;
 use super::common::{ProfileArgs, is_stdout};
 use super::paths::{Files, write_json_atomic};
+use crate::analysis::plot::roa::{EllipseCurve, PhasePlot, plot_phase};
 use crate::controllers::build::{build_tvlqr, resolve_preset};
 use crate::controllers::preset::Preset;
 use crate::roa::{self, funnel};
@@ -56,6 +57,9 @@ pub struct FunnelArgs {
     /// The knots --verify starts from (default: 0, 20, 40, … as the reference's example).
     #[arg(long, value_delimiter = ',', value_name = "K,K,…")]
     pub verify_knots: Option<Vec<usize>>,
+    /// Draw the ellipses along the nominal in the phase plane (θ, θ̇) into a PNG.
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
     /// Write a JSON summary (`-`: stdout).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -187,6 +191,36 @@ pub fn run(a: &FunnelArgs) -> Result<ExitCode, CliError> {
                 "stayed_fraction": c.stayed as f64 / n as f64, "reached_fraction": c.reached as f64 / n as f64}))
                 .collect::<Vec<_>>()
         );
+    }
+    if let Some(out) = &a.plot {
+        let x0: Vec<(f64, f64)> = f
+            .time_s
+            .iter()
+            .map(|&t| {
+                let p = tvlqr.trajectory().sample(t);
+                (p.pos_rad, p.vel_rad_s)
+            })
+            .collect();
+        let curves = (0..f.rho.len())
+            .map(|k| EllipseCurve {
+                s: f.s[k],
+                level: f.rho[k],
+                label: format!("funnel, {} knots", f.rho.len()),
+                dashed: false,
+                center: [x0[k].0, x0[k].1],
+            })
+            .collect();
+        let nominal = tvlqr.trajectory();
+        let line = nominal.pos_rad().iter().copied().zip(nominal.vel_rad_s().iter().copied()).collect();
+        let plot = PhasePlot {
+            title: format!("funnel of '{}' (probabilistic, {} simulations per knot)", a.preset, a.simulations),
+            x_label: "θ [rad]".into(),
+            curves,
+            lines: vec![(line, "nominal".into())],
+            points: Vec::new(),
+        };
+        plot_phase(&plot, out).map_err(|e| CliError::Failed(format!("--plot {}: {e}", out.display())))?;
+        report += &format!("\n  wrote {}", out.display());
     }
     if let Some(out) = &a.out {
         super::paths::write_atomic_with(out, |tmp| std::fs::write(tmp, f.to_csv()))?;

@@ -109,8 +109,11 @@ fn collect_preset_files(name: &str, relative_to: Option<&Path>, depth: u32, out:
     match &preset.spec {
         PresetSpec::OpenLoop { trajectory, .. }
         | PresetSpec::Pid { trajectory, .. }
-        | PresetSpec::Tvlqr { trajectory, .. }
         | PresetSpec::OpenLoopLqr { trajectory, .. } => out.push(trajectory.clone()),
+        PresetSpec::Tvlqr { trajectory, funnel, .. } => {
+            out.push(trajectory.clone());
+            out.extend(funnel.iter().cloned());
+        }
         PresetSpec::Combined { first, second, .. } => {
             for sub in [first, second] {
                 collect_preset_files(sub, path.parent(), depth + 1, out);

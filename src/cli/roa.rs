@@ -290,6 +290,7 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
             level: region.rho,
             label: format!("{}: ρ = {:.5}", a.method.as_str(), region.rho),
             dashed: false,
+            center: [0.0, 0.0],
         }];
         if let Some(level) = summary["verify"]["simulated_level"].as_f64().filter(|l| *l > 0.0) {
             curves.push(EllipseCurve {
@@ -297,6 +298,7 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
                 level,
                 label: format!("simulated level L = {level:.5}"),
                 dashed: true,
+                center: [0.0, 0.0],
             });
         }
         let points: Vec<([f64; 2], String)> =

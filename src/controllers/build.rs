@@ -133,7 +133,7 @@ pub fn build_controller(
 /// The TVLQR of a `tvlqr` preset (its concrete type, for the funnel tools), on `model` with the
 /// profile's `limit` (lowered by the preset's own).
 pub fn build_tvlqr(preset: &Preset, model: &PendulumParams, limit: TorqueLimit) -> Result<Tvlqr, BuildError> {
-    let PresetSpec::Tvlqr { trajectory, weights } = &preset.spec else {
+    let PresetSpec::Tvlqr { trajectory, weights, .. } = &preset.spec else {
         return Err(BuildError::Planner {
             preset: preset.name.clone(),
             reason: format!("is of kind '{}' (accepted: a 'tvlqr' preset)", preset.kind.as_str()),
@@ -173,8 +173,14 @@ pub fn build_from_preset(
         PresetSpec::Pid { trajectory, playback, gains } => {
             Box::new(Pid::new(load_traj(preset, trajectory)?, *playback, *gains))
         }
-        PresetSpec::Tvlqr { trajectory, weights } => {
-            Box::new(Tvlqr::new(p, limit, load_traj(preset, trajectory)?, *weights).map_err(riccati)?)
+        PresetSpec::Tvlqr { trajectory, weights, funnel } => {
+            let mut c = Tvlqr::new(p, limit, load_traj(preset, trajectory)?, *weights).map_err(riccati)?;
+            if let Some(path) = funnel {
+                let f = crate::traj::Funnel::read_csv(path)
+                    .map_err(|e| BuildError::Planner { preset: preset.name.clone(), reason: format!("funnel: {e}") })?;
+                c.attach_funnel(&f);
+            }
+            Box::new(c)
         }
         PresetSpec::GravityCompensation => Box::new(GravityCompensation::new(&p)),
         PresetSpec::EnergyShaping { k } => Box::new(EnergyShaping::new(p, limit, *k)),

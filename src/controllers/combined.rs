@@ -126,6 +126,9 @@ impl Controller for Combined {
     fn active(&self) -> &'static str {
         if self.b_active { self.b.active() } else { self.a.active() }
     }
+    fn funnel(&self) -> Option<std::sync::Arc<super::traits::FunnelTrack>> {
+        self.a.funnel().or_else(|| self.b.funnel())
+    }
     fn roa(&self) -> Option<RoaEllipse> {
         match self.to_b {
             Condition::InsideRoa { rho, s: Some(s) } => Some(RoaEllipse { s, rho }),

@@ -35,5 +35,6 @@ pub mod tvlqr;
 pub use build::{BuildError, build_controller, resolve_preset};
 pub use preset::{Kind, Preset, PresetSpec};
 pub use traits::{
-    ControlError, Controller, Measurement, Output, RoaEllipse, ZeroTorque, check_measurement, finite_torque,
+    ControlError, Controller, FunnelTrack, Measurement, Output, RoaEllipse, ZeroTorque, check_measurement,
+    finite_torque,
 };

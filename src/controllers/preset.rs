@@ -37,6 +37,7 @@ struct RawPreset {
     q_diag: Option<Field<[f64; 2]>>,
     r: Option<Field<f64>>,
     qf_diag: Option<Field<[f64; 2]>>,
+    funnel: Option<Field<String>>,
     rho: Option<Field<f64>>,
     clip: Option<Field<bool>>,
     kp: Option<Field<f64>>,
@@ -81,7 +82,7 @@ pub enum Kind {
 const KINDS: [(&str, Kind, &[&str]); 10] = [
     ("open_loop", Kind::OpenLoop, &["trajectory", "playback"]),
     ("pid", Kind::Pid, &["trajectory", "playback", "kp", "ki", "kd", "feed_forward"]),
-    ("tvlqr", Kind::Tvlqr, &["trajectory", "q_diag", "r", "qf_diag"]),
+    ("tvlqr", Kind::Tvlqr, &["trajectory", "q_diag", "r", "qf_diag", "funnel"]),
     ("gravity_compensation", Kind::GravityCompensation, &[]),
     ("energy_shaping", Kind::EnergyShaping, &["k"]),
     ("lqr", Kind::Lqr, &["q_diag", "r", "rho", "clip"]),
@@ -123,6 +124,8 @@ pub enum PresetSpec {
         trajectory: PathBuf,
         /// Weights.
         weights: TvlqrWeights,
+        /// Its funnel (`pendulum funnel --out`), shown in the console; relative to the preset.
+        funnel: Option<PathBuf>,
     },
     /// Gravity compensation.
     GravityCompensation,
@@ -242,7 +245,24 @@ fn set_keys(raw: &RawPreset) -> Vec<(&'static str, std::ops::Range<usize>)> {
     macro_rules! key {
         ($($f:ident),*) => { $(if let Some(x) = &raw.$f { v.push((stringify!($f), x.span())); })* };
     }
-    key!(k, q_diag, r, qf_diag, rho, clip, kp, ki, kd, feed_forward, trajectory, playback, first, second, compute_both);
+    key!(
+        k,
+        q_diag,
+        r,
+        qf_diag,
+        funnel,
+        rho,
+        clip,
+        kp,
+        ki,
+        kd,
+        feed_forward,
+        trajectory,
+        playback,
+        first,
+        second,
+        compute_both
+    );
     for (name, c) in [("switch", &raw.switch), ("switch_back", &raw.switch_back)] {
         if let Some(c) = c {
             v.push((name, c.when.as_ref().map_or(0..0, |w| w.span())));
@@ -286,7 +306,15 @@ fn build_spec(loc: &Loc<'_>, raw: &RawPreset, kind: Kind, base: &Path) -> Result
         Kind::Tvlqr => {
             let lqr = lqr_weights(loc, raw, [10.0, 1.0], 2.0)?;
             let qf_diag = raw.qf_diag.as_ref().map(|f| diag(loc, "qf_diag", f)).transpose()?;
-            PresetSpec::Tvlqr { trajectory: traj()?, weights: TvlqrWeights { q_diag: lqr.q_diag, r: lqr.r, qf_diag } }
+            let funnel = raw.funnel.as_ref().map(|f| {
+                let p = Path::new(f.get_ref());
+                if p.is_absolute() { p.to_path_buf() } else { base.join(p) }
+            });
+            PresetSpec::Tvlqr {
+                trajectory: traj()?,
+                weights: TvlqrWeights { q_diag: lqr.q_diag, r: lqr.r, qf_diag },
+                funnel,
+            }
         }
         Kind::GravityCompensation => PresetSpec::GravityCompensation,
         Kind::EnergyShaping => PresetSpec::EnergyShaping { k: gain(loc, "k", &raw.k, 1.0)? },

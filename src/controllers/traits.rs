@@ -117,6 +117,40 @@ impl RoaEllipse {
     }
 }
 
+/// A TVLQR's funnel as the console draws it: at each knot the nominal state x₀ and the ellipse
+/// {x̄ᵀSx̄ ≤ ρ}, x̄ = x − x₀ (`pendulum funnel`, docs/funnels.md).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FunnelTrack {
+    /// Nominal (θ, θ̇) per knot.
+    pub x0: Vec<(f64, f64)>,
+    /// S per knot, row-major.
+    pub s: Vec<[f64; 4]>,
+    /// ρ per knot.
+    pub rho: Vec<f64>,
+}
+
+impl FunnelTrack {
+    /// The knot whose nominal state is nearest (θ, θ̇) (θ̇ scaled by 0.1 s), if any.
+    pub fn nearest_knot(&self, theta_rad: f64, omega_rad_s: f64) -> Option<usize> {
+        let d = |(a, b): (f64, f64)| (a - theta_rad).powi(2) + (0.1 * (b - omega_rad_s)).powi(2);
+        (0..self.x0.len()).min_by(|&i, &j| d(self.x0[i]).total_cmp(&d(self.x0[j])))
+    }
+
+    /// V/ρ at knot k for the state (θ, θ̇) (x̄ a plain difference, as the funnel's).
+    pub fn level_ratio(&self, k: usize, theta_rad: f64, omega_rad_s: f64) -> f64 {
+        let (d, v) = (theta_rad - self.x0[k].0, omega_rad_s - self.x0[k].1);
+        let s = self.s[k];
+        (s[0] * d * d + (s[1] + s[2]) * d * v + s[3] * v * v) / self.rho[k]
+    }
+
+    /// The ellipse at knot k as `n` boundary points (θ, θ̇), closed.
+    pub fn boundary(&self, k: usize, n: usize) -> Vec<(f64, f64)> {
+        let e = RoaEllipse { s: self.s[k], rho: self.rho[k] };
+        let (c0, c1) = self.x0[k];
+        e.boundary(n).into_iter().map(|(a, b)| (a - std::f64::consts::PI + c0, b + c1)).collect()
+    }
+}
+
 /// One control law. Implementations must not block, allocate or log in [`Controller::control`].
 pub trait Controller: Send {
     /// Short name, e.g. `lqr`.
@@ -133,6 +167,10 @@ pub trait Controller: Send {
     }
     /// The region-of-attraction ellipse a hand-over of this controller waits for, if any.
     fn roa(&self) -> Option<RoaEllipse> {
+        None
+    }
+    /// The funnel attached to this controller (a TVLQR preset's `funnel`), if any.
+    fn funnel(&self) -> Option<std::sync::Arc<FunnelTrack>> {
         None
     }
 }

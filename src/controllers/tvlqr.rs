@@ -24,7 +24,7 @@
 use super::lqr::{Lqr, LqrWeights};
 use super::playback::{Follower, Playback};
 use super::riccati::{RiccatiError, riccati_rk4_step};
-use super::traits::{ControlError, Controller, Measurement, Output, check_measurement, finite_torque};
+use super::traits::{ControlError, Controller, FunnelTrack, Measurement, Output, check_measurement, finite_torque};
 use crate::actuator::TorqueLimit;
 use crate::plant::{PendulumParams, State, linearize, wrap_pi};
 use crate::traj::Trajectory;
@@ -50,6 +50,7 @@ pub struct Tvlqr {
     gains: Vec<[f64; 2]>,
     s_knots: Vec<Matrix2<f64>>,
     goal_lqr: Lqr,
+    funnel: Option<Arc<FunnelTrack>>,
 }
 
 impl Tvlqr {
@@ -67,7 +68,7 @@ impl Tvlqr {
             None => goal_lqr.s(),
         };
         let (gains, s_knots) = solve_along(&params, &traj, &w, Qf)?;
-        Ok(Self { limit, follower: Follower::new(traj, Playback::Time), gains, s_knots, goal_lqr })
+        Ok(Self { limit, follower: Follower::new(traj, Playback::Time), gains, s_knots, goal_lqr, funnel: None })
     }
 
     /// S(t) at the knots.
@@ -88,6 +89,20 @@ impl Tvlqr {
     /// The nominal trajectory (its rows are the knots of `s_knots` and `gains`).
     pub fn trajectory(&self) -> &Trajectory {
         self.follower.trajectory()
+    }
+
+    /// Attach a funnel (its N knots are N equally spaced times over the nominal, as
+    /// `pendulum funnel --knots N` and the reference's `extract_trajectory(N)` make them).
+    pub fn attach_funnel(&mut self, f: &crate::traj::Funnel) {
+        let traj = self.follower.trajectory();
+        let (t0, tf, n) = (traj.start_time_s(), traj.end_time_s(), f.rho.len());
+        let x0 = (0..n)
+            .map(|i| {
+                let p = traj.sample(t0 + (tf - t0) * i as f64 / (n.max(2) - 1) as f64);
+                (p.pos_rad, p.vel_rad_s)
+            })
+            .collect();
+        self.funnel = Some(Arc::new(FunnelTrack { x0, s: f.s.clone(), rho: f.rho.clone() }));
     }
 
     /// Follow the nominal from its time `t_s` on (the first call after each reset is at `t_s`),
@@ -166,6 +181,9 @@ fn solve_along(
 impl Controller for Tvlqr {
     fn name(&self) -> &'static str {
         "tvlqr"
+    }
+    fn funnel(&self) -> Option<Arc<FunnelTrack>> {
+        self.funnel.clone()
     }
     fn reset(&mut self, _x0: &State) {
         self.follower.reset();

@@ -56,6 +56,9 @@ impl Funnel {
     /// trajectory's). Errors name the line and column.
     pub fn read_csv(path: &Path) -> Result<Funnel, FunnelFileError> {
         let p = path.display().to_string();
+        if let Some(text) = crate::bundle::read(path) {
+            return Self::parse(&p, text);
+        }
         let text =
             std::fs::read_to_string(path).map_err(|e| FunnelFileError { path: p.clone(), msg: e.to_string() })?;
         Self::parse(&p, &text)

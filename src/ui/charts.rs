@@ -134,7 +134,23 @@ fn phase_portrait(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     if ellipse.is_empty() {
         data.remove(0);
     }
-    let title = if s.roa.is_some() { " phase θ/θ̇ ◯ RoA " } else { " phase θ/θ̇ " };
+    // the acting TVLQR's funnel slice around its desired state
+    let slice = s.funnel_slice();
+    let funnel: Vec<(f64, f64)> = match (slice, &s.funnel) {
+        (Some((k, _)), Some(f)) => f.boundary(k, 96).into_iter().map(|(a, v)| (chart_angle(a), v)).collect(),
+        _ => Vec::new(),
+    };
+    if !funnel.is_empty() {
+        data.insert(
+            0,
+            Dataset::default().marker(Marker::Braille).graph_type(GraphType::Line).style(t.torque()).data(&funnel),
+        );
+    }
+    let title = match (slice, s.roa.is_some()) {
+        (Some((k, _)), _) => format!(" phase θ/θ̇ ◯ funnel {k} "),
+        (None, true) => " phase θ/θ̇ ◯ RoA ".to_string(),
+        _ => " phase θ/θ̇ ".to_string(),
+    };
     let chart = Chart::new(data)
         .block(Block::bordered().title(Span::styled(title, t.title())))
         .x_axis(Axis::default().bounds(ANGLE_AXIS).labels(ANGLE_LABELS))

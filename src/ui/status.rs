@@ -95,8 +95,19 @@ pub fn hints(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     f.render_widget(Paragraph::new(line), area);
 }
 
-/// Inside or outside the loaded hand-over's region of attraction, with V/ρ (nothing without one).
+/// Inside or outside the acting TVLQR's funnel, or the loaded hand-over's region of attraction,
+/// with V/ρ (nothing without either).
 fn roa_span(s: &AppState, t: &Theme) -> Span<'static> {
+    if let Some((k, ratio)) = s.funnel_slice() {
+        return if ratio <= 1.0 {
+            Span::styled(format!("IN funnel@{k} V/ρ {ratio:.2} "), t.target())
+        } else {
+            Span::styled(
+                format!("OUT OF FUNNEL@{k} V/ρ {} ", if ratio < 100.0 { format!("{ratio:.1}") } else { ">99".into() }),
+                t.alarm(),
+            )
+        };
+    }
     let Some(e) = s.roa else { return Span::raw("") };
     let ratio = e.level(s.latest.pos_rad, s.latest.vel_rad_s) / e.rho;
     if ratio <= 1.0 {

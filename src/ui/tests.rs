@@ -102,6 +102,38 @@ fn roa_ellipse() -> crate::controllers::RoaEllipse {
 }
 
 #[test]
+fn the_status_bar_and_phase_portrait_follow_the_tvlqr_funnel() {
+    let mut s = app(Mode::Sim);
+    s.funnel = Some(std::sync::Arc::new(crate::controllers::FunnelTrack {
+        x0: vec![(0.0, 0.0), (1.5, 3.0), (3.0, 0.0)],
+        s: vec![[5.0, 0.2, 0.2, 0.2]; 3],
+        rho: vec![0.4, 0.3, 2.0],
+    }));
+    let tick = |s: &mut AppState, pos: f64, des: (f64, f64), controller: &'static str| {
+        let tel = Telemetry {
+            time_s: 1.0,
+            pos_rad: pos,
+            vel_rad_s: des.1,
+            des_pos_rad: des.0,
+            des_vel_rad_s: des.1,
+            controller,
+            state: SessionState::Running,
+            motor_enabled: true,
+            ..Default::default()
+        };
+        update(s, AppEvent::Tick(tel, LoopStats::default()));
+    };
+    tick(&mut s, 1.6, (1.5, 3.0), "tvlqr"); // 0.1 rad off knot 1: V/ρ = 5·0.01/0.3 = 0.17
+    let screen = snap(&s, 140, 45);
+    assert!(screen.contains("IN funnel@1 V/ρ 0.17"), "{screen}");
+    assert!(screen.contains("◯ funnel 1"), "{screen}");
+    tick(&mut s, 2.0, (1.5, 3.0), "tvlqr"); // 0.5 rad off: V/ρ = 5·0.25/0.3 = 4.2
+    assert!(snap(&s, 140, 45).contains("OUT OF FUNNEL@1 V/ρ 4.2"));
+    tick(&mut s, 3.1, (1.5, 3.0), "lqr"); // after the hand-over: no funnel
+    assert!(!snap(&s, 140, 45).contains("funnel"));
+}
+
+#[test]
 fn the_status_bar_says_whether_the_state_is_inside_the_region() {
     let mut s = app(Mode::Sim);
     s.roa = Some(roa_ellipse());

@@ -149,3 +149,28 @@ fn the_probabilistic_funnel_is_the_references_up_to_its_q_f() {
     }
     assert_eq!(ours[59], theirs[59]);
 }
+
+#[test]
+fn the_funnel_plot_is_written_and_a_preset_names_its_bad_funnel_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("funnel.png");
+    let mut args = vec!["funnel"];
+    args.extend_from_slice(&EXAMPLE);
+    args.extend_from_slice(&["--rho-final", "sampling", "--simulations", "5", "--plot", png.to_str().unwrap()]);
+    let o = pendulum(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    let bytes = std::fs::read(&png).unwrap();
+    assert!(bytes.starts_with(b"\x89PNG") && bytes.len() > 10_000, "{} bytes", bytes.len());
+    // A tvlqr preset's `funnel` file is read when the preset is built; a bad one is named.
+    std::fs::write(dir.path().join("bad.csv"), "rho,S_t\n1,2\n1,x\n").unwrap();
+    let nominal = repo("data/funnel/dircol-n60.csv");
+    let preset = dir.path().join("with-funnel.toml");
+    std::fs::write(
+        &preset,
+        format!("kind = \"tvlqr\"\ntrajectory = \"{}\"\nfunnel = \"bad.csv\"\n", nominal.display()),
+    )
+    .unwrap();
+    let o = pendulum(&["sim", "--controller", preset.to_str().unwrap(), "--tf", "1"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("bad.csv: line 3, column 2: 'x'"), "{}", text(&o));
+}
