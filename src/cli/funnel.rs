@@ -3,8 +3,8 @@
 //! reference's funnel CSV, `--verify N` simulates N starts inside the funnel at chosen knots.
 
 use super::CliError;
-use super::common::{ProfileArgs, is_stdout};
-use super::paths::{Files, write_json_atomic};
+use super::common::ProfileArgs;
+use super::paths::Files;
 use crate::analysis::plot::roa::{EllipseCurve, PhasePlot, plot_phase};
 use crate::controllers::build::{build_tvlqr, resolve_preset};
 use crate::controllers::preset::Preset;
@@ -226,13 +226,5 @@ pub fn run(a: &FunnelArgs) -> Result<ExitCode, CliError> {
         super::paths::write_atomic_with(out, |tmp| std::fs::write(tmp, f.to_csv()))?;
         report += &format!("\n  wrote {}", out.display());
     }
-    if let Some(path) = &a.json {
-        write_json_atomic(path, &summary)?;
-    }
-    if a.json.as_deref().is_some_and(is_stdout) {
-        errln!("{report}");
-    } else {
-        outln!("{report}");
-    }
-    Ok(ExitCode::SUCCESS)
+    super::common::finish_with_report(a.json.as_deref(), &summary, &report)
 }

@@ -6,8 +6,8 @@
 //! samples (sampling) or the SDP sizes (SOS).
 
 use super::CliError;
-use super::common::{ProfileArgs, is_stdout};
-use super::paths::{Files, write_json_atomic};
+use super::common::ProfileArgs;
+use super::paths::Files;
 use crate::analysis::plot::roa::{EllipseCurve, plot_roa};
 use crate::controllers::lqr::LqrWeights;
 use crate::controllers::{Preset, PresetSpec, resolve_preset};
@@ -314,13 +314,5 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
         report += &format!("\n  saved ρ to {} (load it as '{name}')", path.display());
         summary["saved_preset"] = json!(path.display().to_string());
     }
-    if let Some(path) = &a.json {
-        write_json_atomic(path, &summary)?;
-    }
-    if a.json.as_deref().is_some_and(is_stdout) {
-        errln!("{report}");
-    } else {
-        outln!("{report}");
-    }
-    Ok(ExitCode::SUCCESS)
+    super::common::finish_with_report(a.json.as_deref(), &summary, &report)
 }

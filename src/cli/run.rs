@@ -99,6 +99,12 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     // A can or virtual session is recorded unless asked not to (checked writable before anything runs).
     let rec = a.rec.or_default(&profile, backend != MotorBackend::Sim, &a.controller)?;
     super::paths::Files::new().record(&rec).check()?;
+    // Signals are caught from before the pre-flight on: one that arrives while the bus is being
+    // opened and checked ends the run there, before anything is armed.
+    let signal = Arc::new(AtomicUsize::new(0));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
+        signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
+    }
     let cleared = super::common::open_for_session(
         &profile,
         backend,
@@ -110,9 +116,8 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
     )?;
     let preflight = super::common::preflight_json(cleared.preflight.as_ref(), cleared.overridden);
     let opened = cleared.opened;
-    let signal = Arc::new(AtomicUsize::new(0));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
-        signal_hook::flag::register_usize(sig, Arc::clone(&signal), sig as usize).map_err(CliError::failed)?;
+    if let sig @ 1.. = signal.load(Ordering::SeqCst) {
+        return stopped_before_arming(a, &profile, backend, opened, preflight, sig);
     }
     let cfg = SessionConfig::from_profile(&profile);
     let n = cfg.ticks_for(a.duration);
@@ -181,6 +186,44 @@ pub fn run(a: &RunArgs) -> Result<ExitCode, CliError> {
         return Ok(ExitCode::FAILURE);
     }
     print_outcome(&report, recorded.samples as usize, quiet_stdout)
+}
+
+/// A signal came during the pre-flight: disable the motor (it was never armed), say so, write
+/// the summary, exit 1.
+fn stopped_before_arming(
+    a: &RunArgs,
+    profile: &crate::config::Profile,
+    backend: MotorBackend,
+    mut opened: session::OpenedMotor,
+    preflight: serde_json::Value,
+    sig: usize,
+) -> Result<ExitCode, CliError> {
+    let disabled = opened.motor.disable();
+    drop(opened.motor);
+    let emulator = opened.emulator.and_then(session::emulator_end);
+    errln!(
+        "stopped before arming: signal {sig} during the pre-flight; the motor was never enabled by this run{}",
+        match &disabled {
+            Ok(()) => ", and is disabled".to_string(),
+            Err(e) => format!(" (its disable was not confirmed: {e})"),
+        }
+    );
+    if let Some(path) = &a.json {
+        let summary = json!({
+            "controller": a.controller,
+            "profile": profile.name,
+            "backend": backend.as_str(),
+            "fault": "signal",
+            "signal": sig,
+            "armed": false,
+            "motor_disabled": disabled.is_ok(),
+            "preflight": preflight,
+            "emulator": emulator,
+            "software": format!("{} ({})", env!("CARGO_PKG_VERSION"), env!("PENDULUM_GIT_COMMIT")),
+        });
+        write_json_atomic(path, &summary)?;
+    }
+    Ok(ExitCode::FAILURE)
 }
 
 /// Poll signals and the session; quit once a tripped session has disabled the motor.

@@ -158,7 +158,18 @@ fn prepare(sc: &Scenario, opts: &ScriptOptions) -> Result<Prepared, ScriptError>
 
 /// Run `sc` to the end and check it.
 pub fn run_scenario(sc: &Scenario, opts: &ScriptOptions) -> Result<ScriptOutcome, ScriptError> {
-    let p = prepare(sc, opts)?;
+    let mut p = prepare(sc, opts)?;
+    // a signal during the pre-flight ends the scenario there, before anything is armed
+    if let Some(sig) = opts.signal.as_ref().map(|s| s.load(std::sync::atomic::Ordering::SeqCst)).filter(|s| *s != 0) {
+        let disabled = p.motor.motor.disable();
+        return Err(ScriptError::Failed(format!(
+            "stopped before arming: signal {sig} during the pre-flight; the motor was never enabled by this scenario{}",
+            match disabled {
+                Ok(()) => ", and is disabled".to_string(),
+                Err(e) => format!(" (its disable was not confirmed: {e})"),
+            }
+        )));
+    }
     let cfg = SessionConfig::from_profile(&p.profile);
     let max_ticks = cfg.ticks_for(sc.max_duration_s) + 1;
     let mut builder = SessionBuilder::new(SessionConfig { max_ticks: Some(max_ticks), ..cfg });

@@ -350,3 +350,35 @@ fn motor_unwind_rezeros_at_a_whole_turn_rest_and_refuses_otherwise() {
     assert_eq!(code, 1, "{t}");
     assert!(t.contains("from 1 whole turn(s)") && t.contains("`pendulum motor zero`"), "{t}");
 }
+
+#[test]
+fn a_signal_during_the_preflight_stops_the_run_before_arming() {
+    // Every second reply dropped makes the pre-flight slow (each lost read waits out the reply
+    // timeout); SIGTERM arrives while it runs. The run must not arm: it ends with exit 1, a
+    // summary saying so, and the emulator's own account of a motor out of motor mode with a
+    // zero command.
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("s.json");
+    let child = Command::new(env!("CARGO_BIN_EXE_pendulum"))
+        .args(["run", "--controller", "energy-shaping", "--duration", "5", "--no-record", "--override-preflight"])
+        .args(["--set", "motor.backend=virtual", "--set", "virtual.drop_every=2", "--json", json.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(400));
+    let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    if s["armed"] == false {
+        assert!(err.contains("stopped before arming: signal 15 during the pre-flight"), "{err}");
+        assert_eq!(s["fault"], "signal");
+    } else {
+        // A fast machine finished the pre-flight first: then the session's own stop applies.
+        assert_eq!(s["fault"], "signal", "{s}");
+    }
+    assert_eq!(s["emulator"]["motor_mode"], false, "{s}");
+    assert_eq!(s["emulator"]["command_zero"], true, "{s}");
+}
