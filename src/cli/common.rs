@@ -189,24 +189,6 @@ pub fn confirm_hardware(profile: &crate::config::Profile) -> Result<(), CliError
     if line.trim() == "yes" { Ok(()) } else { Err(CliError::Input("not confirmed: nothing was armed".into())) }
 }
 
-/// Write `summary` to `--json FILE|-` (if given) and print `report`: to stderr when the JSON
-/// goes to stdout, so that stdout stays parseable.
-pub fn finish_with_report(
-    json: Option<&std::path::Path>,
-    summary: &serde_json::Value,
-    report: &str,
-) -> Result<std::process::ExitCode, CliError> {
-    if let Some(path) = json {
-        super::paths::write_json_atomic(path, summary)?;
-    }
-    if json.is_some_and(is_stdout) {
-        errln!("{report}");
-    } else {
-        outln!("{report}");
-    }
-    Ok(std::process::ExitCode::SUCCESS)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -226,5 +226,5 @@ pub fn run(a: &FunnelArgs) -> Result<ExitCode, CliError> {
         super::paths::write_atomic_with(out, |tmp| std::fs::write(tmp, f.to_csv()))?;
         report += &format!("\n  wrote {}", out.display());
     }
-    super::common::finish_with_report(a.json.as_deref(), &summary, &report)
+    super::paths::finish_with_report(a.json.as_deref(), &summary, &report)
 }

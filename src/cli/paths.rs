@@ -279,6 +279,24 @@ pub fn write_json_atomic(path: &Path, value: &serde_json::Value) -> Result<(), C
     write_atomic(path, (text + "\n").as_bytes())
 }
 
+/// Write `summary` to `--json FILE|-` (if given) and print `report`: to stderr when the JSON
+/// goes to stdout, so that stdout stays parseable.
+pub fn finish_with_report(
+    json: Option<&std::path::Path>,
+    summary: &serde_json::Value,
+    report: &str,
+) -> Result<std::process::ExitCode, CliError> {
+    if let Some(path) = json {
+        write_json_atomic(path, summary)?;
+    }
+    if json.is_some_and(is_stdout) {
+        errln!("{report}");
+    } else {
+        outln!("{report}");
+    }
+    Ok(std::process::ExitCode::SUCCESS)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -314,5 +314,5 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
         report += &format!("\n  saved ρ to {} (load it as '{name}')", path.display());
         summary["saved_preset"] = json!(path.display().to_string());
     }
-    super::common::finish_with_report(a.json.as_deref(), &summary, &report)
+    super::paths::finish_with_report(a.json.as_deref(), &summary, &report)
 }
