@@ -33,9 +33,13 @@ pub struct FunnelArgs {
     /// Method.
     #[arg(long, value_enum, default_value = "probabilistic")]
     pub method: FunnelMethod,
-    /// Simulations per knot (≥ 1).
-    #[arg(long, default_value_t = 100)]
-    pub simulations: usize,
+    /// Simulations per knot (≥ 1) [default: 100, the reference's].
+    #[arg(long)]
+    pub simulations: Option<usize>,
+    /// Take the funnel from a stored CSV (ours or the reference's) instead of estimating it,
+    /// to verify or plot it; its N columns are N equally spaced knots over the nominal.
+    #[arg(long, value_name = "FILE.csv")]
+    pub from: Option<PathBuf>,
     /// Seed of the samples (numpy's legacy generator).
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
@@ -96,10 +100,25 @@ fn rho_final(
     }
 }
 
+/// The reference's number of simulations per knot (`verify_tvlqr_roa.py`).
+pub const DEFAULT_SIMULATIONS: usize = 100;
+
 /// Run `pendulum funnel`.
 pub fn run(a: &FunnelArgs) -> Result<ExitCode, CliError> {
-    Files::new().profile(&a.profile).output("--out", a.out.as_deref()).output("--json", a.json.as_deref()).check()?;
-    if a.simulations == 0 {
+    Files::new()
+        .profile(&a.profile)
+        .input("--from", a.from.as_deref())
+        .output("--out", a.out.as_deref())
+        .output("--json", a.json.as_deref())
+        .output("--plot", a.plot.as_deref())
+        .check()?;
+    if a.from.is_some() && (a.knots.is_some() || a.rho_final.is_some() || a.simulations.is_some()) {
+        return Err(CliError::Input(
+            "--from takes the funnel as stored: --knots, --rho-final and --simulations do not apply to it".into(),
+        ));
+    }
+    let simulations = a.simulations.unwrap_or(DEFAULT_SIMULATIONS);
+    if simulations == 0 {
         return Err(CliError::Input("--simulations 0: the number of simulations per knot must be ≥ 1".into()));
     }
     if a.verify == Some(0) {
@@ -113,7 +132,11 @@ pub fn run(a: &FunnelArgs) -> Result<ExitCode, CliError> {
     if a.knots.is_some_and(|n| n < 2) {
         return Err(CliError::Input("--knots: a funnel needs at least 2 knots".into()));
     }
-    let n_knots = a.knots.unwrap_or_else(|| tvlqr.trajectory().len());
+    let stored = match &a.from {
+        Some(p) => Some(funnel::Funnel::read_csv(p).map_err(CliError::input)?),
+        None => None,
+    };
+    let n_knots = stored.as_ref().map(|f| f.rho.len()).or(a.knots).unwrap_or_else(|| tvlqr.trajectory().len());
     if n_knots < 2 {
         return Err(CliError::Input(format!(
             "preset '{}': its trajectory has {n_knots} knot(s); a funnel needs at least 2",
@@ -134,45 +157,82 @@ pub fn run(a: &FunnelArgs) -> Result<ExitCode, CliError> {
     };
     let plant = profile.reference_plant();
     let limit = profile.torque_limit.lowered(preset.torque_limit_nm).unwrap_or(profile.torque_limit);
-    let (rho_f, rho_f_source) = rho_final(a, &plant, &profile.pendulum, tvlqr.goal_lqr(), limit.nm())?;
-    let t0 = Instant::now();
-    let f = funnel::probabilistic(&plant, &tvlqr, a.knots, rho_f, a.simulations, a.seed).map_err(CliError::failed)?;
-    let solve_time_s = t0.elapsed().as_secs_f64();
-    let mut report = format!(
-        "funnel of '{}' on profile '{}' (τmax {} N·m), probabilistic, {} knots, {} simulations per knot, seed {}:\n  \
-         ρ_f = {:.6} ({rho_f_source})\n  ρ(t₀) = {:.6}, S(t₀) = [[{:.4}, {:.4}], [{:.4}, {:.4}]]\n  \
-         ρ over the knots: min {:.6}, max {:.6}\n  solve time {:.3} s",
-        a.preset,
-        profile.name,
-        limit.nm(),
-        n_knots,
-        a.simulations,
-        a.seed,
-        rho_f,
-        f.rho[0],
-        f.s[0][0],
-        f.s[0][1],
-        f.s[0][2],
-        f.s[0][3],
-        f.rho.iter().copied().fold(f64::INFINITY, f64::min),
-        f.rho.iter().copied().fold(0.0, f64::max),
-        solve_time_s
-    );
-    let mut summary = json!({
-        "method": "probabilistic",
-        "preset": a.preset,
-        "profile": profile.name,
-        "torque_limit_nm": limit.nm(),
-        "knots": n_knots,
-        "simulations": a.simulations,
-        "seed": a.seed,
-        "rho_final": rho_f,
-        "rho_final_source": rho_f_source,
-        "time_s": f.time_s,
-        "rho": f.rho,
-        "S": f.s,
-        "solve_time_s": solve_time_s,
-    });
+    let (f, mut report, mut summary) = match stored {
+        Some(mut f) => {
+            let nominal = tvlqr.trajectory();
+            let (t0, tf) = (nominal.start_time_s(), nominal.end_time_s());
+            f.time_s = (0..n_knots).map(|i| t0 + (tf - t0) * i as f64 / (n_knots - 1) as f64).collect();
+            let from = a.from.as_deref().map(|p| p.display().to_string()).unwrap_or_default();
+            let report = format!(
+                "funnel of '{}' on profile '{}' (τmax {} N·m) from {from}, {n_knots} knots over the nominal:\n  \
+                 ρ(t₀) = {:.6}, ρ(t_f) = {:.6}, S(t₀) = [[{:.4}, {:.4}], [{:.4}, {:.4}]]",
+                a.preset,
+                profile.name,
+                limit.nm(),
+                f.rho[0],
+                f.rho[n_knots - 1],
+                f.s[0][0],
+                f.s[0][1],
+                f.s[0][2],
+                f.s[0][3]
+            );
+            let summary = json!({
+                "method": "stored",
+                "from": from,
+                "preset": a.preset,
+                "profile": profile.name,
+                "torque_limit_nm": limit.nm(),
+                "knots": n_knots,
+                "time_s": f.time_s,
+                "rho": f.rho,
+                "S": f.s,
+            });
+            (f, report, summary)
+        }
+        None => {
+            let (rho_f, rho_f_source) = rho_final(a, &plant, &profile.pendulum, tvlqr.goal_lqr(), limit.nm())?;
+            let t0 = Instant::now();
+            let f =
+                funnel::probabilistic(&plant, &tvlqr, a.knots, rho_f, simulations, a.seed).map_err(CliError::failed)?;
+            let solve_time_s = t0.elapsed().as_secs_f64();
+            let report = format!(
+                "funnel of '{}' on profile '{}' (τmax {} N·m), probabilistic, {} knots, {} simulations per knot, seed {}:\n  \
+                 ρ_f = {:.6} ({rho_f_source})\n  ρ(t₀) = {:.6}, S(t₀) = [[{:.4}, {:.4}], [{:.4}, {:.4}]]\n  \
+                 ρ over the knots: min {:.6}, max {:.6}\n  solve time {:.3} s",
+                a.preset,
+                profile.name,
+                limit.nm(),
+                n_knots,
+                simulations,
+                a.seed,
+                rho_f,
+                f.rho[0],
+                f.s[0][0],
+                f.s[0][1],
+                f.s[0][2],
+                f.s[0][3],
+                f.rho.iter().copied().fold(f64::INFINITY, f64::min),
+                f.rho.iter().copied().fold(0.0, f64::max),
+                solve_time_s
+            );
+            let summary = json!({
+                "method": "probabilistic",
+                "preset": a.preset,
+                "profile": profile.name,
+                "torque_limit_nm": limit.nm(),
+                "knots": n_knots,
+                "simulations": simulations,
+                "seed": a.seed,
+                "rho_final": rho_f,
+                "rho_final_source": rho_f_source,
+                "time_s": f.time_s,
+                "rho": f.rho,
+                "S": f.s,
+                "solve_time_s": solve_time_s,
+            });
+            (f, report, summary)
+        }
+    };
     if let Some(n) = a.verify {
         let checks =
             funnel::verify_funnel(&plant, &tvlqr, &f, &knots, n, a.seed.wrapping_add(1)).map_err(CliError::failed)?;
@@ -213,7 +273,10 @@ pub fn run(a: &FunnelArgs) -> Result<ExitCode, CliError> {
         let nominal = tvlqr.trajectory();
         let line = nominal.pos_rad().iter().copied().zip(nominal.vel_rad_s().iter().copied()).collect();
         let plot = PhasePlot {
-            title: format!("funnel of '{}' (probabilistic, {} simulations per knot)", a.preset, a.simulations),
+            title: match &a.from {
+                Some(p) => format!("funnel of '{}' ({})", a.preset, p.display()),
+                None => format!("funnel of '{}' (probabilistic, {simulations} simulations per knot)", a.preset),
+            },
             x_label: "θ [rad]".into(),
             curves,
             lines: vec![(line, "nominal".into())],

@@ -174,3 +174,43 @@ fn the_funnel_plot_is_written_and_a_preset_names_its_bad_funnel_file() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("bad.csv: line 3, column 2: 'x'"), "{}", text(&o));
 }
+
+#[test]
+fn a_stored_funnel_is_verified_as_it_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("f.csv");
+    let made = funnel_json(&["--simulations", "300", "--out", csv.to_str().unwrap()]);
+    let mut args = vec!["funnel"];
+    args.extend_from_slice(&EXAMPLE);
+    args.extend_from_slice(&["--from", csv.to_str().unwrap(), "--verify", "20", "--verify-knots", "40", "--json", "-"]);
+    let o = pendulum(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["method"], "stored");
+    assert_eq!(j["rho"], made["rho"]);
+    assert_eq!(j["S"], made["S"]);
+    for (a, b) in floats(&j["time_s"]).iter().zip(floats(&made["time_s"])) {
+        assert!((a - b).abs() < 1e-12, "60 knots over the 60-row nominal are its rows: {a} vs {b}");
+    }
+    assert_eq!(j["verify"][0]["knot"], 40);
+    // The bundled preset's own funnel (1000 simulations) holds where it was verified.
+    let mut args = vec!["funnel"];
+    args.extend_from_slice(&EXAMPLE);
+    let bundled = repo("data/funnel/tvlqr-dircol-n60-funnel.csv");
+    args.extend_from_slice(&["--from", bundled.to_str().unwrap(), "--verify", "50", "--json", "-"]);
+    let o = pendulum(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    for v in j["verify"].as_array().unwrap() {
+        assert!(v["reached_fraction"].as_f64().unwrap() >= 0.95, "{v}");
+    }
+    // --from takes the funnel as it is; a bad file names its line and column.
+    let o = pendulum(&["funnel", "tvlqr-dircol-n60", "--from", csv.to_str().unwrap(), "--knots", "10"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("--from takes the funnel as stored"), "{}", text(&o));
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "rho,S_t\n1,2\n1,x\n").unwrap();
+    let o = pendulum(&["funnel", "tvlqr-dircol-n60", "--from", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("line 3, column 2: 'x'"), "{}", text(&o));
+}
