@@ -8,7 +8,7 @@ use super::paths::Files;
 use crate::analysis::plot::roa::{EllipseCurve, PhasePlot, plot_phase};
 use crate::controllers::build::{build_tvlqr, resolve_preset};
 use crate::controllers::preset::Preset;
-use crate::roa::{self, funnel};
+use crate::roa::{self, funnel, funnel_sos};
 use clap::{Args, ValueEnum};
 use serde_json::json;
 use std::path::PathBuf;
@@ -20,6 +20,9 @@ use std::time::Instant;
 pub enum FunnelMethod {
     /// Simulations backwards over the knots (the reference's `TVprobRhoComputation`).
     Probabilistic,
+    /// Bilinear SOS alternation per knot (the reference's `TVsosRhoComputation`; needs the
+    /// `sos` feature).
+    Sos,
 }
 
 /// Arguments of `pendulum funnel`.
@@ -36,6 +39,10 @@ pub struct FunnelArgs {
     /// Simulations per knot (≥ 1) [default: 100, the reference's].
     #[arg(long)]
     pub simulations: Option<usize>,
+    /// sos: drop the multiplier's coefficients with |c| ≤ C before each ρ step (the
+    /// reference drops |c| ≤ 4; default 0 keeps the multiplier as solved).
+    #[arg(long, value_name = "C", default_value_t = 0.0)]
+    pub drop_small_coefficients: f64,
     /// Take the funnel from a stored CSV (ours or the reference's) instead of estimating it,
     /// to verify or plot it; its N columns are N equally spaced knots over the nominal.
     #[arg(long, value_name = "FILE.csv")]
@@ -117,6 +124,15 @@ pub fn run(a: &FunnelArgs) -> Result<ExitCode, CliError> {
             "--from takes the funnel as stored: --knots, --rho-final and --simulations do not apply to it".into(),
         ));
     }
+    if a.method == FunnelMethod::Sos && a.simulations.is_some() {
+        return Err(CliError::Input("--simulations applies to --method probabilistic only".into()));
+    }
+    if !(a.drop_small_coefficients.is_finite() && a.drop_small_coefficients >= 0.0) {
+        return Err(CliError::Input(format!(
+            "--drop-small-coefficients {} (accepted: a number ≥ 0)",
+            a.drop_small_coefficients
+        )));
+    }
     let simulations = a.simulations.unwrap_or(DEFAULT_SIMULATIONS);
     if simulations == 0 {
         return Err(CliError::Input("--simulations 0: the number of simulations per knot must be ≥ 1".into()));
@@ -186,6 +202,61 @@ pub fn run(a: &FunnelArgs) -> Result<ExitCode, CliError> {
                 "time_s": f.time_s,
                 "rho": f.rho,
                 "S": f.s,
+            });
+            (f, report, summary)
+        }
+        None if a.method == FunnelMethod::Sos => {
+            let (rho_f, rho_f_source) = rho_final(a, &plant, &profile.pendulum, tvlqr.goal_lqr(), limit.nm())?;
+            let rows = tvlqr.trajectory().time_s();
+            let (t0, tf) = (rows[0], rows[rows.len() - 1]);
+            let time: Vec<f64> = match a.knots {
+                Some(n) => (0..n).map(|i| t0 + (tf - t0) * i as f64 / (n - 1) as f64).collect(),
+                None => rows.to_vec(),
+            };
+            let settings =
+                funnel_sos::SosFunnelSettings { drop_below: a.drop_small_coefficients, ..Default::default() };
+            let started = Instant::now();
+            let r = funnel_sos::sos_funnel(&profile.pendulum, &tvlqr, limit.nm(), &time, rho_f, settings)
+                .map_err(CliError::failed)?;
+            let solve_time_s = started.elapsed().as_secs_f64();
+            let f = r.funnel;
+            let report = format!(
+                "funnel of '{}' on profile '{}' (τmax {} N·m), sos, {n_knots} knots, coefficients |c| ≤ {} dropped:\n  \
+                 ρ_f = {:.6} ({rho_f_source})\n  ρ(t₀) = {:.6}, S(t₀) = [[{:.4}, {:.4}], [{:.4}, {:.4}]]\n  \
+                 {} passes (Σρ {:?}), {} SDPs, {} failed ρ steps\n  solve time {:.3} s",
+                a.preset,
+                profile.name,
+                limit.nm(),
+                a.drop_small_coefficients,
+                rho_f,
+                f.rho[0],
+                f.s[0][0],
+                f.s[0][1],
+                f.s[0][2],
+                f.s[0][3],
+                r.passes,
+                r.sums.iter().map(|s| (s * 1e4).round() / 1e4).collect::<Vec<_>>(),
+                r.sdps,
+                r.failed_rho_steps,
+                solve_time_s
+            );
+            let summary = json!({
+                "method": "sos",
+                "preset": a.preset,
+                "profile": profile.name,
+                "torque_limit_nm": limit.nm(),
+                "knots": n_knots,
+                "drop_small_coefficients": a.drop_small_coefficients,
+                "rho_final": rho_f,
+                "rho_final_source": rho_f_source,
+                "passes": r.passes,
+                "sums": r.sums,
+                "sdps": r.sdps,
+                "failed_rho_steps": r.failed_rho_steps,
+                "time_s": f.time_s,
+                "rho": f.rho,
+                "S": f.s,
+                "solve_time_s": solve_time_s,
             });
             (f, report, summary)
         }

@@ -111,6 +111,13 @@ impl Tvlqr {
         self.follower.set_start_s(t_s);
     }
 
+    /// K at nominal time `t_s` (linear between the knots).
+    pub fn gain_at_time(&self, t_s: f64) -> [f64; 2] {
+        let time = self.follower.trajectory().time_s();
+        let idx = time.partition_point(|&x| x <= t_s).saturating_sub(1);
+        self.gain_at(idx, t_s)
+    }
+
     fn gain_at(&self, idx: usize, t_s: f64) -> [f64; 2] {
         let time = self.follower.trajectory().time_s();
         if idx + 1 >= time.len() {

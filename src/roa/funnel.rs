@@ -56,6 +56,9 @@ pub enum FunnelError {
     /// A simulation failed.
     #[error(transparent)]
     Roa(#[from] RoaError),
+    /// An SOS step could not be solved (or the binary has no SDP solver).
+    #[error("SOS funnel: {0}")]
+    Sos(String),
     /// The funnel file is unusable.
     #[error(transparent)]
     File(#[from] FunnelFileError),
@@ -79,7 +82,7 @@ fn segment(plant: &ReferencePlant, tvlqr: &Tvlqr, x: State, t0: f64, t1: f64) ->
 type Knots = (Vec<f64>, Vec<State>, Vec<[f64; 4]>);
 
 /// S of the TVLQR at time `t` (linear between its rows).
-fn s_at(tvlqr: &Tvlqr, t: f64) -> [f64; 4] {
+pub(super) fn s_at(tvlqr: &Tvlqr, t: f64) -> [f64; 4] {
     let time = tvlqr.trajectory().time_s();
     let s = tvlqr.s_knots();
     let i = time.partition_point(|&x| x <= t).clamp(1, time.len() - 1);
@@ -94,7 +97,7 @@ fn s_at(tvlqr: &Tvlqr, t: f64) -> [f64; 4] {
 }
 
 /// The nominal state at time `t`.
-fn nominal_at(tvlqr: &Tvlqr, t: f64) -> State {
+pub(super) fn nominal_at(tvlqr: &Tvlqr, t: f64) -> State {
     let p = tvlqr.trajectory().sample(t);
     State { theta_rad: p.pos_rad, omega_rad_s: p.vel_rad_s }
 }

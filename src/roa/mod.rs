@@ -17,6 +17,7 @@
 
 pub mod closed_loop;
 pub mod funnel;
+pub mod funnel_sos;
 pub mod poly;
 pub mod refute;
 pub mod sdp;

@@ -214,3 +214,31 @@ fn a_stored_funnel_is_verified_as_it_is() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("line 3, column 2: 'x'"), "{}", text(&o));
 }
+
+#[test]
+fn the_sos_funnel_certifies_knots_whose_starts_hold() {
+    if !crate::tools::require(crate::tools::Tool::Sos, "the_sos_funnel_certifies_knots_whose_starts_hold") {
+        return;
+    }
+    // The reference's 60 knots (1372 SDPs: 19 s in a release build, about a minute here).
+    // Coarser knots certify less: the constraints hold at the knots' instants only, with
+    // Ṡ and ρ̇ as finite differences (12 knots: 18/20 starts at knot 0 reach the goal).
+    let j = funnel_json(&["--method", "sos", "--verify", "20"]);
+    assert_eq!(j["method"], "sos");
+    assert_eq!(j["knots"], 60);
+    let rho = floats(&j["rho"]);
+    assert_eq!(rho[59], j["rho_final"].as_f64().unwrap());
+    assert!(rho.iter().all(|r| *r > 0.0), "{rho:?}");
+    assert!(j["passes"].as_u64().unwrap() >= 1 && j["sdps"].as_u64().unwrap() >= 118, "{j}");
+    assert_eq!(j["failed_rho_steps"], 0, "{j}");
+    for v in j["verify"].as_array().unwrap() {
+        assert!(v["reached_fraction"].as_f64().unwrap() >= 0.95, "{v}");
+    }
+    // The reference's coefficient dropping is a setting; bad settings are named.
+    let o = pendulum(&["funnel", "tvlqr-dircol-n60", "--method", "sos", "--simulations", "10"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("--simulations applies to --method probabilistic only"), "{}", text(&o));
+    let o = pendulum(&["funnel", "tvlqr-dircol-n60", "--method", "sos", "--drop-small-coefficients=-1"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("accepted: a number ≥ 0"), "{}", text(&o));
+}
