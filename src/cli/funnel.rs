@@ -40,7 +40,7 @@ pub struct FunnelArgs {
     #[arg(long)]
     pub simulations: Option<usize>,
     /// sos: drop the multiplier's coefficients with |c| ≤ C before each ρ step (the
-    /// reference drops |c| ≤ 4; default 0 keeps the multiplier as solved).
+    /// reference's code says 4 but discards the result; default 0, as it computes).
     #[arg(long, value_name = "C", default_value_t = 0.0)]
     pub drop_small_coefficients: f64,
     /// Take the funnel from a stored CSV (ours or the reference's) instead of estimating it,

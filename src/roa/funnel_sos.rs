@@ -20,10 +20,11 @@
 //! until Σρ decreases by less than 10 % of the previous Σρ
 //! ```
 //!
-//! The reference's quirks, as settings: it drops every coefficient of h with |c| ≤ 4 before
-//! the ρ step (`RemoveTermsWithSmallCoefficients(4)`; [`SosFunnelSettings::drop_below`], default
-//! 0 = keep h as solved) and retries a failed ρ step forever with the same data (here the level
-//! of the multiplier step is kept and the failure counted).
+//! The reference's quirks: it calls `h.RemoveTermsWithSmallCoefficients(4)` before the ρ step
+//! and discards the result (drake returns a new polynomial), so it uses h as solved — our
+//! default; [`SosFunnelSettings::drop_below`] = 4 applies the dropping the line seems meant
+//! to do. It retries a failed ρ step forever with the same data; here the level of the
+//! multiplier step is kept and the failure counted.
 
 use super::funnel::{Funnel, FunnelError, nominal_at, s_at};
 use super::poly::{LinPoly, Poly};
@@ -34,7 +35,8 @@ use crate::plant::PendulumParams;
 /// Settings of the SOS funnel.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SosFunnelSettings {
-    /// Drop the multiplier's coefficients with |c| ≤ this before the ρ step (the reference: 4).
+    /// Drop the multiplier's coefficients with |c| ≤ this before the ρ step (the reference's
+    /// line says 4 but discards the result, i.e. 0).
     pub drop_below: f64,
     /// Passes at most.
     pub max_passes: usize,

@@ -223,7 +223,11 @@ fn the_sos_funnel_certifies_knots_whose_starts_hold() {
     // The reference's 60 knots (1372 SDPs: 19 s in a release build, about a minute here).
     // Coarser knots certify less: the constraints hold at the knots' instants only, with
     // Ṡ and ρ̇ as finite differences (12 knots: 18/20 starts at knot 0 reach the goal).
-    let j = funnel_json(&["--method", "sos", "--verify", "20"]);
+    // ρ_f as the reference's example takes it (its SOSequalityConstrained of the top LQR).
+    let golden: Value =
+        serde_json::from_str(&std::fs::read_to_string(repo("data/golden/funnel/reference_sos.json")).unwrap()).unwrap();
+    let rho_f = golden["rho_final"].as_f64().unwrap().to_string();
+    let j = funnel_json(&["--method", "sos", "--rho-final", &rho_f, "--verify", "20"]);
     assert_eq!(j["method"], "sos");
     assert_eq!(j["knots"], 60);
     let rho = floats(&j["rho"]);
@@ -231,6 +235,14 @@ fn the_sos_funnel_certifies_knots_whose_starts_hold() {
     assert!(rho.iter().all(|r| *r > 0.0), "{rho:?}");
     assert!(j["passes"].as_u64().unwrap() >= 1 && j["sdps"].as_u64().unwrap() >= 118, "{j}");
     assert_eq!(j["failed_rho_steps"], 0, "{j}");
+    // The reference's own TVsosRhoComputation on this nominal (data/golden/funnel/
+    // reference_sos.json; drake + CSDP, 165 s): measured +1.8 % at knots 0–30, where S(t) is
+    // the same; towards the end S differs (our Q_f), and so does ρ (−13 … +16 %).
+    let theirs = floats(&golden["rho"]);
+    for k in 0..=30 {
+        let r = rho[k] / theirs[k];
+        assert!((0.95..1.05).contains(&r), "knot {k}: {} vs the reference's {}", rho[k], theirs[k]);
+    }
     for v in j["verify"].as_array().unwrap() {
         assert!(v["reached_fraction"].as_f64().unwrap() >= 0.95, "{v}");
     }

@@ -7,8 +7,8 @@ Upstream: https://github.com/dfki-ric-underactuated-lab/torque_limited_simple_pe
 Imports the UNMODIFIED reference package from the directory given as its argument and runs its
 `TVsosRhoComputation` (controllers/tvlqr/roa/sos.py) as its example `verify_tvlqr_roa.py`
 does: N = 60 knots of data/funnel/dircol-n60.csv, ρ_f from `SOSequalityConstrained` of the top
-LQR. Its prints go to /dev/null. Writes `reference_sos.json` (ρ per knot, time) — if it ends:
-its ρ step retries a failed problem unchanged, forever.
+LQR. Its prints go to /dev/null. Writes `reference_sos.json` (ρ per knot, time); it ends only
+if every ρ step succeeds (a failed one is retried unchanged). On this machine: 165 s.
 
     timeout 1800 ~/.cache/pendulum-refvenv-drake122/bin/python data/golden/funnel/time_sos.py <checkout>/software/python
 """
