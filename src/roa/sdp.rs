@@ -19,7 +19,7 @@ use std::collections::BTreeMap;
 pub enum SdpError {
     /// This binary was built without the SDP solver.
     #[error(
-        "this build has no SDP solver: rebuild with `--features sos` (needs Debian's libopenblas-dev: apt-get install libopenblas-dev)"
+        "this build has no SDP solver: rebuild with `--features sos` (needs Debian's OpenBLAS: apt-get install libopenblas-dev libgfortran-12-dev)"
     )]
     NotBuilt,
     /// clarabel refused the problem data.
