@@ -15,7 +15,7 @@ use std::path::{Component, Path, PathBuf};
 pub const BUNDLE_ROOT: &str = "<bundled>";
 
 /// `(repository path, contents)` of every bundled file.
-pub const FILES: [(&str, &str); 49] = [
+pub const FILES: [(&str, &str); 50] = [
     ("controllers/energy-shaping-lqr.toml", include_str!("../controllers/energy-shaping-lqr.toml")),
     ("controllers/energy-shaping-near-lqr.toml", include_str!("../controllers/energy-shaping-near-lqr.toml")),
     ("controllers/energy-shaping-roa-lqr.toml", include_str!("../controllers/energy-shaping-roa-lqr.toml")),
@@ -41,6 +41,7 @@ pub const FILES: [(&str, &str); 49] = [
     ("controllers/pid-dircol.toml", include_str!("../controllers/pid-dircol.toml")),
     ("controllers/pid.toml", include_str!("../controllers/pid.toml")),
     ("controllers/sysid-excitation.toml", include_str!("../controllers/sysid-excitation.toml")),
+    ("controllers/sac-reference.toml", include_str!("../controllers/sac-reference.toml")),
     ("controllers/tvlqr-dircol-n60.toml", include_str!("../controllers/tvlqr-dircol-n60.toml")),
     ("controllers/tvlqr-ddp.toml", include_str!("../controllers/tvlqr-ddp.toml")),
     ("controllers/tvlqr-dircol.toml", include_str!("../controllers/tvlqr-dircol.toml")),
@@ -103,8 +104,24 @@ pub fn is_bundled(path: &Path) -> bool {
     path.starts_with(BUNDLE_ROOT)
 }
 
+/// Bundled binary files (learned models the bundled presets load), `(repository path, bytes)`.
+pub const BINARY_FILES: [(&str, &[u8]); 1] =
+    [("data/models/sac_model.zip", include_bytes!("../data/models/sac_model.zip"))];
+
+/// The bytes of a bundled binary `path` (`..` components resolved), if it is one.
+pub fn read_bytes(path: &Path) -> Option<&'static [u8]> {
+    let key = bundle_key(path)?;
+    BINARY_FILES.iter().find(|(p, _)| *p == key).map(|(_, bytes)| *bytes)
+}
+
 /// The contents of a bundled `path` (`..` components resolved), if it is one.
 pub fn read(path: &Path) -> Option<&'static str> {
+    let key = bundle_key(path)?;
+    FILES.iter().find(|(p, _)| *p == key).map(|(_, text)| *text)
+}
+
+/// The repository path a bundled `path` names (`..` resolved), if it is inside the bundle.
+fn bundle_key(path: &Path) -> Option<String> {
     let rest = path.strip_prefix(BUNDLE_ROOT).ok()?;
     let mut parts: Vec<String> = Vec::new();
     for c in rest.components() {
@@ -116,8 +133,7 @@ pub fn read(path: &Path) -> Option<&'static str> {
             _ => {}
         }
     }
-    let key = parts.join("/");
-    FILES.iter().find(|(p, _)| *p == key).map(|(_, text)| *text)
+    Some(parts.join("/"))
 }
 
 /// The bundled files of `kind` (a top-level folder) with extension `ext`, as `(stem, path)`.

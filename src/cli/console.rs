@@ -585,33 +585,31 @@ mod tests {
         drop(tx);
     }
 
-    #[test]
-    fn a_build_is_handed_over_when_done_and_never_blocks_before() {
+    /// Build `name` on the built-in profile as the console does, polling until it is handed over.
+    fn build_and_wait(name: &str) -> (Command, AppState) {
         let mut jobs = Jobs { build_budget_s: 20.0, ..Jobs::default() };
         let mut s = state();
-        jobs.start_build("lqr".into(), &Profile::builtin_sim(&[]).unwrap(), &mut s);
+        jobs.start_build(name.into(), &Profile::builtin_sim(&[]).unwrap(), &mut s);
         let end = std::time::Instant::now() + Duration::from_secs(20);
-        let cmd = loop {
+        loop {
             if let Some(c) = jobs.poll_build(&mut s) {
-                break c;
+                return (c, s);
             }
             assert!(std::time::Instant::now() < end, "{:?}", s.log);
             std::thread::sleep(Duration::from_millis(5));
-        };
+        }
+    }
+
+    #[test]
+    fn a_build_is_handed_over_when_done_and_never_blocks_before() {
+        let (cmd, s) = build_and_wait("lqr");
         assert!(matches!(cmd, Command::SwitchController(_, ref n) if n == "lqr"), "{cmd:?}");
         assert_eq!(s.roa, None, "plain lqr has no hand-over region");
     }
 
     #[test]
     fn a_roa_gated_preset_brings_its_ellipse_to_the_console() {
-        let mut jobs = Jobs { build_budget_s: 20.0, ..Jobs::default() };
-        let mut s = state();
-        jobs.start_build("energy-shaping-roa-lqr".into(), &Profile::builtin_sim(&[]).unwrap(), &mut s);
-        let end = std::time::Instant::now() + Duration::from_secs(20);
-        while jobs.poll_build(&mut s).is_none() {
-            assert!(std::time::Instant::now() < end, "{:?}", s.log);
-            std::thread::sleep(Duration::from_millis(5));
-        }
+        let (_, s) = build_and_wait("energy-shaping-roa-lqr");
         assert!(s.funnel.is_none());
         let e = s.roa.expect("the inside_roa hand-over's ellipse");
         assert!((e.rho - 0.8 * 3.6).abs() < 0.05, "ρ after the 0.8 factor: {}", e.rho);
@@ -620,14 +618,7 @@ mod tests {
 
     #[test]
     fn a_tvlqr_preset_with_a_funnel_brings_it_to_the_console() {
-        let mut jobs = Jobs { build_budget_s: 20.0, ..Jobs::default() };
-        let mut s = state();
-        jobs.start_build("tvlqr-dircol-n60".into(), &Profile::builtin_sim(&[]).unwrap(), &mut s);
-        let end = std::time::Instant::now() + Duration::from_secs(20);
-        while jobs.poll_build(&mut s).is_none() {
-            assert!(std::time::Instant::now() < end, "{:?}", s.log);
-            std::thread::sleep(Duration::from_millis(5));
-        }
+        let (_, s) = build_and_wait("tvlqr-dircol-n60");
         let f = s.funnel.as_ref().expect("the preset's funnel");
         assert_eq!((f.x0.len(), f.rho.len(), f.s.len()), (60, 60, 60));
         assert_eq!(f.x0[0], (0.0, 0.0));

@@ -107,6 +107,12 @@ fn rho_final(
     }
 }
 
+/// `ρ(t₀) = …, S(t₀) = [[…]]` of a funnel.
+fn start_line(f: &funnel::Funnel) -> String {
+    let s = f.s[0];
+    format!("ρ(t₀) = {:.6}, S(t₀) = [[{:.4}, {:.4}], [{:.4}, {:.4}]]", f.rho[0], s[0], s[1], s[2], s[3])
+}
+
 /// The reference's number of simulations per knot (`verify_tvlqr_roa.py`).
 pub const DEFAULT_SIMULATIONS: usize = 100;
 
@@ -222,18 +228,14 @@ pub fn run(a: &FunnelArgs) -> Result<ExitCode, CliError> {
             let f = r.funnel;
             let report = format!(
                 "funnel of '{}' on profile '{}' (τmax {} N·m), sos, {n_knots} knots, coefficients |c| ≤ {} dropped:\n  \
-                 ρ_f = {:.6} ({rho_f_source})\n  ρ(t₀) = {:.6}, S(t₀) = [[{:.4}, {:.4}], [{:.4}, {:.4}]]\n  \
+                 ρ_f = {:.6} ({rho_f_source})\n  {}\n  \
                  {} passes (Σρ {:?}), {} SDPs, {} failed ρ steps\n  solve time {:.3} s",
                 a.preset,
                 profile.name,
                 limit.nm(),
                 a.drop_small_coefficients,
                 rho_f,
-                f.rho[0],
-                f.s[0][0],
-                f.s[0][1],
-                f.s[0][2],
-                f.s[0][3],
+                start_line(&f),
                 r.passes,
                 r.sums.iter().map(|s| (s * 1e4).round() / 1e4).collect::<Vec<_>>(),
                 r.sdps,
@@ -268,7 +270,7 @@ pub fn run(a: &FunnelArgs) -> Result<ExitCode, CliError> {
             let solve_time_s = t0.elapsed().as_secs_f64();
             let report = format!(
                 "funnel of '{}' on profile '{}' (τmax {} N·m), probabilistic, {} knots, {} simulations per knot, seed {}:\n  \
-                 ρ_f = {:.6} ({rho_f_source})\n  ρ(t₀) = {:.6}, S(t₀) = [[{:.4}, {:.4}], [{:.4}, {:.4}]]\n  \
+                 ρ_f = {:.6} ({rho_f_source})\n  {}\n  \
                  ρ over the knots: min {:.6}, max {:.6}\n  solve time {:.3} s",
                 a.preset,
                 profile.name,
@@ -277,11 +279,7 @@ pub fn run(a: &FunnelArgs) -> Result<ExitCode, CliError> {
                 simulations,
                 a.seed,
                 rho_f,
-                f.rho[0],
-                f.s[0][0],
-                f.s[0][1],
-                f.s[0][2],
-                f.s[0][3],
+                start_line(&f),
                 f.rho.iter().copied().fold(f64::INFINITY, f64::min),
                 f.rho.iter().copied().fold(0.0, f64::max),
                 solve_time_s

@@ -193,6 +193,11 @@ pub fn build_from_preset(
             OpenLoop::new(load_traj(preset, trajectory)?, *playback),
             Lqr::new(p, limit, *lqr).map_err(riccati)?,
         )),
+        PresetSpec::Sac { model, symmetry } => {
+            let actor = super::sac::Actor::load_sb3_zip(model)
+                .map_err(|e| BuildError::Planner { preset: preset.name.clone(), reason: e.to_string() })?;
+            Box::new(super::sac::Sac::new(std::sync::Arc::new(actor), limit, *symmetry))
+        }
         PresetSpec::IlqrMpc { settings } => Box::new(
             super::ilqr_mpc::IlqrMpc::new(&p, limit, *settings)
                 .map_err(|e| BuildError::Planner { preset: preset.name.clone(), reason: e.to_string() })?,

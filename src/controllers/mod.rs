@@ -29,6 +29,7 @@ pub mod playback;
 pub mod preset;
 mod preset_mpc;
 pub mod riccati;
+pub mod sac;
 pub mod traits;
 pub mod tvlqr;
 

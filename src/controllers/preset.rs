@@ -38,6 +38,10 @@ struct RawPreset {
     r: Option<Field<f64>>,
     qf_diag: Option<Field<[f64; 2]>>,
     funnel: Option<Field<String>>,
+    model: Option<Field<String>>,
+    symmetry: Option<Field<bool>>,
+    deterministic: Option<Field<bool>>,
+    state_representation: Option<Field<i64>>,
     rho: Option<Field<f64>>,
     clip: Option<Field<bool>>,
     kp: Option<Field<f64>>,
@@ -77,9 +81,11 @@ pub enum Kind {
     Combined,
     /// `ilqr_mpc`
     IlqrMpc,
+    /// `sac`
+    Sac,
 }
 
-const KINDS: [(&str, Kind, &[&str]); 10] = [
+const KINDS: [(&str, Kind, &[&str]); 11] = [
     ("open_loop", Kind::OpenLoop, &["trajectory", "playback"]),
     ("pid", Kind::Pid, &["trajectory", "playback", "kp", "ki", "kd", "feed_forward"]),
     ("tvlqr", Kind::Tvlqr, &["trajectory", "q_diag", "r", "qf_diag", "funnel"]),
@@ -90,6 +96,7 @@ const KINDS: [(&str, Kind, &[&str]); 10] = [
     ("open_loop_lqr", Kind::OpenLoopLqr, &["trajectory", "playback", "q_diag", "r", "rho"]),
     ("combined", Kind::Combined, &["first", "second", "switch", "switch_back", "compute_both"]),
     ("ilqr_mpc", Kind::IlqrMpc, &["ilqr"]),
+    ("sac", Kind::Sac, &["model", "symmetry", "deterministic", "state_representation"]),
 ];
 
 impl Kind {
@@ -172,6 +179,13 @@ pub enum PresetSpec {
     IlqrMpc {
         /// Settings.
         settings: super::ilqr_mpc::IlqrMpcSettings,
+    },
+    /// A learned SAC policy.
+    Sac {
+        /// The stable-baselines3 zip, relative to the preset.
+        model: PathBuf,
+        /// The left/right symmetry (the reference's default: true).
+        symmetry: bool,
     },
 }
 
@@ -335,6 +349,30 @@ fn build_spec(loc: &Loc<'_>, raw: &RawPreset, kind: Kind, base: &Path) -> Result
                 raw.ilqr.as_ref().unwrap_or(&super::preset_mpc::RawMpc::default()),
             )?,
         },
+        Kind::Sac => {
+            let f = required(loc, "model", &raw.model, "a stable-baselines3 SAC zip, relative to the preset file")?;
+            let m = Path::new(f.get_ref());
+            if let Some(d) = raw.deterministic.as_ref().filter(|d| !*d.get_ref()) {
+                return Err(invalid(
+                    loc,
+                    "deterministic",
+                    d,
+                    "= false (sampling) is not supported yet (accepted: true)".into(),
+                ));
+            }
+            if let Some(s) = raw.state_representation.as_ref().filter(|s| *s.get_ref() != 2) {
+                return Err(invalid(
+                    loc,
+                    "state_representation",
+                    s,
+                    format!("= {} is not supported (accepted: 2, the reference model's [θ, θ̇])", s.get_ref()),
+                ));
+            }
+            PresetSpec::Sac {
+                model: if m.is_absolute() { m.to_path_buf() } else { base.join(m) },
+                symmetry: raw.symmetry.as_ref().is_none_or(|s| *s.get_ref()),
+            }
+        }
     })
 }
 

@@ -25,6 +25,9 @@ fn every_shipped_file_is_bundled_as_it_is() {
     let mut bundled: Vec<String> = pendulum::bundle::FILES.iter().map(|(p, _)| p.to_string()).collect();
     bundled.sort();
     assert_eq!(bundled, shipped, "src/bundle.rs lists exactly the shipped files");
+    for (p, bytes) in pendulum::bundle::BINARY_FILES {
+        assert_eq!(std::fs::read(repo(p)).unwrap(), bytes, "{p}");
+    }
     for (p, text) in pendulum::bundle::FILES {
         assert_eq!(std::fs::read_to_string(repo(p)).unwrap(), text, "{p}");
     }

@@ -20,6 +20,7 @@ mod record;
 mod roa;
 mod roa_sos;
 mod runtime;
+mod sac;
 mod scenarios;
 mod toolkit;
 mod tools;
