@@ -114,7 +114,14 @@ impl Actor {
         let mut mu = self.b_mu;
         for i in 0..HIDDEN {
             let row = &self.w2[i * HIDDEN..(i + 1) * HIDDEN];
-            let z: f32 = row.iter().zip(&h1).map(|(w, x)| w * x).sum::<f32>() + self.b2[i];
+            // eight partial sums, so that the compiler can keep them in one SIMD register
+            let mut acc = [0f32; 8];
+            for (w, x) in row.chunks_exact(8).zip(h1.chunks_exact(8)) {
+                for k in 0..8 {
+                    acc[k] += w[k] * x[k];
+                }
+            }
+            let z = acc.iter().sum::<f32>() + self.b2[i];
             mu += self.w_mu[i] * z.max(0.0);
         }
         mu.tanh()
