@@ -117,8 +117,13 @@ fn preset_to_save(a: &RoaArgs) -> Result<super::console_tune::Tunable, CliError>
 }
 
 /// Write ρ into a copy of the combined preset (`--save-preset`).
-fn save_preset(a: &RoaArgs, profile: &str, limit_nm: f64, rho: f64) -> Result<std::path::PathBuf, CliError> {
-    let t = preset_to_save(a)?;
+fn save_preset(
+    a: &RoaArgs,
+    t: &super::console_tune::Tunable,
+    profile: &str,
+    limit_nm: f64,
+    rho: f64,
+) -> Result<std::path::PathBuf, CliError> {
     let stem = t.path.file_stem().map_or_else(|| a.preset.clone(), |s| s.to_string_lossy().into_owned());
     let header = format!(
         "# '{}' with rho from `pendulum roa {} --method {}` on profile '{profile}' (τmax {limit_nm} N·m): ρ = {rho}\n",
@@ -150,9 +155,8 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
     }
     let profile = a.profile.load()?;
     let (weights, preset_limit) = lqr_weights(&a.preset, 0)?;
-    if a.save_preset {
-        preset_to_save(a)?;
-    }
+    // checked before anything is computed, saved at the end
+    let to_save = if a.save_preset { Some(preset_to_save(a)?) } else { None };
     let limit = profile
         .torque_limit
         .lowered(preset_limit)
@@ -308,8 +312,8 @@ pub fn run(a: &RoaArgs) -> Result<ExitCode, CliError> {
             .map_err(|e| CliError::Failed(format!("--plot {}: {e}", out.display())))?;
         report += &format!("\n  wrote {}", out.display());
     }
-    if a.save_preset {
-        let path = save_preset(a, &profile.name, limit.nm(), region.rho)?;
+    if let Some(t) = &to_save {
+        let path = save_preset(a, t, &profile.name, limit.nm(), region.rho)?;
         let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         report += &format!("\n  saved ρ to {} (load it as '{name}')", path.display());
         summary["saved_preset"] = json!(path.display().to_string());

@@ -156,13 +156,7 @@ fn rho_step(m: &KnotModel, h: &Poly, rho_next: f64) -> Result<Option<f64>, SdpEr
 
 /// h with its small coefficients dropped (the reference's quirk when `drop_below` = 4).
 fn drop_small(h: &Poly, below: f64) -> Poly {
-    let mut out = Poly::default();
-    for (&m, &c) in &h.terms {
-        if c.abs() > below {
-            out = out.add(&Poly::monomial(m, c));
-        }
-    }
-    out
+    Poly { terms: h.terms.iter().filter(|(_, c)| c.abs() > below).map(|(&m, &c)| (m, c)).collect() }
 }
 
 /// The reference's SOS funnel over the knots `time_s` (at least 2), ending at `rho_final`.

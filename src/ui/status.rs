@@ -97,15 +97,17 @@ pub fn hints(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
 
 /// Inside or outside the acting TVLQR's funnel, or the loaded hand-over's region of attraction,
 /// with V/ρ (nothing without either).
+/// V/ρ of a state outside its ellipse: one decimal, `>99` far out.
+fn outside_ratio(ratio: f64) -> String {
+    if ratio < 100.0 { format!("{ratio:.1}") } else { ">99".into() }
+}
+
 fn roa_span(s: &AppState, t: &Theme) -> Span<'static> {
     if let Some((k, ratio)) = s.funnel_slice() {
         return if ratio <= 1.0 {
             Span::styled(format!("IN funnel@{k} V/ρ {ratio:.2} "), t.target())
         } else {
-            Span::styled(
-                format!("OUT OF FUNNEL@{k} V/ρ {} ", if ratio < 100.0 { format!("{ratio:.1}") } else { ">99".into() }),
-                t.alarm(),
-            )
+            Span::styled(format!("OUT OF FUNNEL@{k} V/ρ {} ", outside_ratio(ratio)), t.alarm())
         };
     }
     let Some(e) = s.roa else { return Span::raw("") };
@@ -113,10 +115,7 @@ fn roa_span(s: &AppState, t: &Theme) -> Span<'static> {
     if ratio <= 1.0 {
         Span::styled(format!("IN RoA V/ρ {ratio:.2} "), t.target())
     } else {
-        Span::styled(
-            format!("out of RoA V/ρ {} ", if ratio < 100.0 { format!("{ratio:.1}") } else { ">99".into() }),
-            t.dim(),
-        )
+        Span::styled(format!("out of RoA V/ρ {} ", outside_ratio(ratio)), t.dim())
     }
 }
 

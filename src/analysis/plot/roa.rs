@@ -37,17 +37,11 @@ pub struct PhasePlot {
     pub points: Vec<([f64; 2], String)>,
 }
 
-/// The boundary x̄ᵀSx̄ = level as (x̄₀, x̄₁) points, closed.
+/// The boundary x̄ᵀSx̄ = level as (x̄₀, x̄₁) points around the curve's centre, closed.
 fn boundary(e: &EllipseCurve, n: usize) -> Vec<(f64, f64)> {
-    (0..=n)
-        .map(|k| {
-            let phi = std::f64::consts::TAU * k as f64 / n as f64;
-            let (c, s) = (phi.cos(), phi.sin());
-            let q = e.s[0] * c * c + (e.s[1] + e.s[2]) * c * s + e.s[3] * s * s;
-            let r = if q > 0.0 { (e.level / q).sqrt() } else { 0.0 };
-            (e.center[0] + r * c, e.center[1] + r * s)
-        })
-        .collect()
+    // RoaEllipse draws around the top [π, 0]; shift its points to the centre
+    let ellipse = crate::controllers::RoaEllipse { s: e.s, rho: e.level };
+    ellipse.boundary(n).into_iter().map(|(a, b)| (a - std::f64::consts::PI + e.center[0], b + e.center[1])).collect()
 }
 
 /// Draw the ellipses and points ((x̄₀, x̄₁), label) around the top into a PNG.
