@@ -15,7 +15,7 @@ use std::path::{Component, Path, PathBuf};
 pub const BUNDLE_ROOT: &str = "<bundled>";
 
 /// `(repository path, contents)` of every bundled file.
-pub const FILES: [(&str, &str); 50] = [
+pub const FILES: [(&str, &str); 51] = [
     ("controllers/energy-shaping-lqr.toml", include_str!("../controllers/energy-shaping-lqr.toml")),
     ("controllers/energy-shaping-near-lqr.toml", include_str!("../controllers/energy-shaping-near-lqr.toml")),
     ("controllers/energy-shaping-roa-lqr.toml", include_str!("../controllers/energy-shaping-roa-lqr.toml")),
@@ -42,6 +42,7 @@ pub const FILES: [(&str, &str); 50] = [
     ("controllers/pid.toml", include_str!("../controllers/pid.toml")),
     ("controllers/sysid-excitation.toml", include_str!("../controllers/sysid-excitation.toml")),
     ("controllers/sac-reference.toml", include_str!("../controllers/sac-reference.toml")),
+    ("controllers/sac-reference-sampling.toml", include_str!("../controllers/sac-reference-sampling.toml")),
     ("controllers/tvlqr-dircol-n60.toml", include_str!("../controllers/tvlqr-dircol-n60.toml")),
     ("controllers/tvlqr-ddp.toml", include_str!("../controllers/tvlqr-ddp.toml")),
     ("controllers/tvlqr-dircol.toml", include_str!("../controllers/tvlqr-dircol.toml")),

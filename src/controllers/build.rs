@@ -74,6 +74,14 @@ pub enum BuildError {
         /// Why.
         reason: String,
     },
+    /// Its learned model is unreadable or does not fit the preset.
+    #[error("preset '{preset}': {source}")]
+    Policy {
+        /// Preset name.
+        preset: String,
+        /// The model error (with file and tensor).
+        source: super::policy_file::PolicyError,
+    },
     /// Combined presets nested too deeply (or a cycle).
     #[error("preset '{0}': combined presets nest deeper than 4 levels (a cycle?)")]
     TooDeep(String),
@@ -146,6 +154,39 @@ pub fn build_tvlqr(preset: &Preset, model: &PendulumParams, limit: TorqueLimit) 
         .map_err(|source| BuildError::Riccati { preset: preset.name.clone(), source })
 }
 
+/// Read a learned preset's model and check that it fits the kind and the representation.
+fn load_policy(
+    preset: &Preset,
+    spec: &super::preset_policy::PolicySpec,
+    algorithm: super::policy_file::Algorithm,
+) -> Result<Arc<super::mlp::Mlp>, BuildError> {
+    use super::policy_file::{Algorithm, PolicyError};
+    let err = |msg: String| BuildError::Policy {
+        preset: preset.name.clone(),
+        source: PolicyError::File { path: spec.model.display().to_string(), msg },
+    };
+    let loaded = super::policy_file::load(&spec.model)
+        .map_err(|source| BuildError::Policy { preset: preset.name.clone(), source })?;
+    if loaded.algorithm != algorithm {
+        return Err(err(match algorithm {
+            Algorithm::Ddpg => {
+                "is a SAC model; kind \"ddpg\" needs a DDPG checkpoint (from `pendulum train ddpg`)".into()
+            }
+            Algorithm::Sac => "is a DDPG model; use kind = \"ddpg\"".into(),
+        }));
+    }
+    let s = spec.settings;
+    if loaded.mlp.n_in() != s.representation.width() {
+        return Err(err(format!(
+            "has {} inputs, but the preset's state_representation is {} (accepted: {} for this model)",
+            loaded.mlp.n_in(),
+            s.representation.width(),
+            loaded.mlp.n_in()
+        )));
+    }
+    Ok(Arc::new(loaded.mlp))
+}
+
 fn load_traj(preset: &Preset, path: &Path) -> Result<Arc<Trajectory>, BuildError> {
     read_csv(path).map(Arc::new).map_err(|source| BuildError::Trajectory { preset: preset.name.clone(), source })
 }
@@ -193,10 +234,13 @@ pub fn build_from_preset(
             OpenLoop::new(load_traj(preset, trajectory)?, *playback),
             Lqr::new(p, limit, *lqr).map_err(riccati)?,
         )),
-        PresetSpec::Sac { model, symmetry } => {
-            let actor = super::sac::Actor::load_sb3_zip(model)
-                .map_err(|e| BuildError::Planner { preset: preset.name.clone(), reason: e.to_string() })?;
-            Box::new(super::sac::Sac::new(std::sync::Arc::new(actor), limit, *symmetry))
+        PresetSpec::Sac(spec) => {
+            let actor = load_policy(preset, spec, super::policy_file::Algorithm::Sac)?;
+            Box::new(super::sac::Sac::new(actor, limit, spec.settings))
+        }
+        PresetSpec::Ddpg(spec) => {
+            let actor = load_policy(preset, spec, super::policy_file::Algorithm::Ddpg)?;
+            Box::new(super::ddpg::Ddpg::new(actor, limit, spec.settings.representation, spec.settings.symmetry))
         }
         PresetSpec::IlqrMpc { settings } => Box::new(
             super::ilqr_mpc::IlqrMpc::new(&p, limit, *settings)

@@ -11,23 +11,31 @@
 //! | `energy_shaping_lqr` | [`energy_shaping_lqr`] | energy shaping until LQR can act |
 //! | `open_loop_lqr` | [`open_loop_lqr`] | open loop until LQR can act |
 //! | `combined` | [`combined`] | A until a condition, then B |
+//! | `ilqr_mpc` | [`ilqr_mpc`] | iLQR model-predictive control |
+//! | `sac` | [`sac`] | a learned SAC policy ([`mlp`], [`policy_file`]) |
+//! | `ddpg` | [`ddpg`] | a learned DDPG policy |
 //!
 //! Presets (`controllers/*.toml`) are read by [`preset`] and turned into controllers by
 //! [`build`].
 
 pub mod build;
 pub mod combined;
+pub mod ddpg;
 pub mod energy_shaping;
 pub mod energy_shaping_lqr;
 pub mod gravity_compensation;
 pub mod ilqr_mpc;
 pub mod lqr;
+pub mod mlp;
+pub mod observation;
 pub mod open_loop;
 pub mod open_loop_lqr;
 pub mod pid;
 pub mod playback;
+pub mod policy_file;
 pub mod preset;
 mod preset_mpc;
+mod preset_policy;
 pub mod riccati;
 pub mod sac;
 pub mod traits;

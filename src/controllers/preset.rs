@@ -42,6 +42,7 @@ struct RawPreset {
     symmetry: Option<Field<bool>>,
     deterministic: Option<Field<bool>>,
     state_representation: Option<Field<i64>>,
+    seed: Option<Field<i64>>,
     rho: Option<Field<f64>>,
     clip: Option<Field<bool>>,
     kp: Option<Field<f64>>,
@@ -83,9 +84,11 @@ pub enum Kind {
     IlqrMpc,
     /// `sac`
     Sac,
+    /// `ddpg`
+    Ddpg,
 }
 
-const KINDS: [(&str, Kind, &[&str]); 11] = [
+const KINDS: [(&str, Kind, &[&str]); 12] = [
     ("open_loop", Kind::OpenLoop, &["trajectory", "playback"]),
     ("pid", Kind::Pid, &["trajectory", "playback", "kp", "ki", "kd", "feed_forward"]),
     ("tvlqr", Kind::Tvlqr, &["trajectory", "q_diag", "r", "qf_diag", "funnel"]),
@@ -96,7 +99,8 @@ const KINDS: [(&str, Kind, &[&str]); 11] = [
     ("open_loop_lqr", Kind::OpenLoopLqr, &["trajectory", "playback", "q_diag", "r", "rho"]),
     ("combined", Kind::Combined, &["first", "second", "switch", "switch_back", "compute_both"]),
     ("ilqr_mpc", Kind::IlqrMpc, &["ilqr"]),
-    ("sac", Kind::Sac, &["model", "symmetry", "deterministic", "state_representation"]),
+    ("sac", Kind::Sac, &["model", "symmetry", "deterministic", "seed", "state_representation"]),
+    ("ddpg", Kind::Ddpg, &["model", "symmetry", "deterministic", "state_representation"]),
 ];
 
 impl Kind {
@@ -181,12 +185,9 @@ pub enum PresetSpec {
         settings: super::ilqr_mpc::IlqrMpcSettings,
     },
     /// A learned SAC policy.
-    Sac {
-        /// The stable-baselines3 zip, relative to the preset.
-        model: PathBuf,
-        /// The left/right symmetry (the reference's default: true).
-        symmetry: bool,
-    },
+    Sac(super::preset_policy::PolicySpec),
+    /// A learned DDPG policy.
+    Ddpg(super::preset_policy::PolicySpec),
 }
 
 /// A validated controller preset.
@@ -349,29 +350,16 @@ fn build_spec(loc: &Loc<'_>, raw: &RawPreset, kind: Kind, base: &Path) -> Result
                 raw.ilqr.as_ref().unwrap_or(&super::preset_mpc::RawMpc::default()),
             )?,
         },
-        Kind::Sac => {
-            let f = required(loc, "model", &raw.model, "a stable-baselines3 SAC zip, relative to the preset file")?;
-            let m = Path::new(f.get_ref());
-            if let Some(d) = raw.deterministic.as_ref().filter(|d| !*d.get_ref()) {
-                return Err(invalid(
-                    loc,
-                    "deterministic",
-                    d,
-                    "= false (sampling) is not supported yet (accepted: true)".into(),
-                ));
-            }
-            if let Some(s) = raw.state_representation.as_ref().filter(|s| *s.get_ref() != 2) {
-                return Err(invalid(
-                    loc,
-                    "state_representation",
-                    s,
-                    format!("= {} is not supported (accepted: 2, the reference model's [θ, θ̇])", s.get_ref()),
-                ));
-            }
-            PresetSpec::Sac {
-                model: if m.is_absolute() { m.to_path_buf() } else { base.join(m) },
-                symmetry: raw.symmetry.as_ref().is_none_or(|s| *s.get_ref()),
-            }
+        Kind::Sac | Kind::Ddpg => {
+            let policy = super::preset_policy::RawPolicy {
+                model: &raw.model,
+                symmetry: &raw.symmetry,
+                deterministic: &raw.deterministic,
+                seed: &raw.seed,
+                state_representation: &raw.state_representation,
+            };
+            let spec = super::preset_policy::policy_spec(loc, &policy, kind == Kind::Ddpg, base)?;
+            if kind == Kind::Ddpg { PresetSpec::Ddpg(spec) } else { PresetSpec::Sac(spec) }
         }
     })
 }

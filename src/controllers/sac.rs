@@ -1,159 +1,84 @@
 //! A learned SAC swing-up policy (reference `SacController`, `controllers/sac/sac_controller.py`),
-//! loaded from a stable-baselines3 zip and evaluated as a plain forward pass.
+//! evaluated as a plain forward pass of its actor ([`super::mlp`]).
 //!
 //! ```text
-//! θw = mod(θ + π, 2π) − π ∈ [−π, π) (numpy's, as the reference),  obs = [θw, clip(θ̇, ±20)] (float32),  σ = sign(θw) with symmetry (else 1)
-//! a = σ·tanh(mu(relu(W₂·relu(W₁·σ·obs + b₁) + b₂)))        (SB3's deterministic action)
-//! τ = a·τmax;   |θ| < 1e-4 and |θ̇| < 1e-4 → τ = τmax        (the reference's at-rest kick)
+//! (obs, σ) = observe(θ, θ̇)                                  (super::observation; θ wrapped)
+//! (μ, log s) = actor(obs),   s = exp(clip(log s, −20, 2))    (SB3's LOG_STD_MIN/MAX)
+//! a = tanh(μ)                        deterministic (the default)
+//! a = tanh(μ + s·ε),  ε ~ N(0, 1)    sampling, seeded (SB3's `predict`, as the reference calls it)
+//! τ = σ·a·τmax;   |θ| < 1e-4 and |θ̇| < 1e-4 → τ = τmax       (the reference's at-rest kick)
 //! ```
 //!
-//! The actor is `latent_pi` 2→256→256 (ReLU) and `mu` 256→1, read from `policy.pth` inside the
-//! zip (a PyTorch checkpoint, read by the `pytorch-reader` crate). Deliberate difference: the
-//! reference calls `model.predict(obs)`, which *samples* the squashed Gaussian
-//! (tanh(μ + σ·ε)); this controller uses its mean (deterministic), as SB3 does for evaluation.
-//! Only the 2-dimensional state representation of the reference's model is supported.
+//! The model is a stable-baselines3 zip or our checkpoint ([`super::policy_file`]). Deliberate
+//! difference: the reference's `model.predict(obs)` *samples*; our default is the mean, as SB3
+//! uses for evaluation. `deterministic = false` samples with a seeded Mersenne Twister, re-seeded
+//! at every reset, so a sampled run is reproducible.
 
+use super::mlp::Mlp;
+use super::observation::{StateRepresentation, observe};
 use super::traits::{ControlError, Controller, Measurement, Output, check_measurement, finite_torque};
 use crate::actuator::TorqueLimit;
 use crate::plant::State;
-use std::io::Read;
-use std::path::Path;
+use crate::rng::Mt19937;
 use std::sync::Arc;
 
-/// Hidden width of the reference's actor.
-pub const HIDDEN: usize = 256;
-/// The observation's velocity clip, rad/s (the reference's observation space).
-pub const VEL_CLIP_RAD_S: f64 = 20.0;
+/// SB3's bounds of the log standard deviation.
+pub const LOG_STD_RANGE: (f32, f32) = (-20.0, 2.0);
 
-/// Why a model could not be loaded.
-#[derive(Debug, thiserror::Error)]
-pub enum PolicyError {
-    /// The file is unreadable or not an SB3 zip.
-    #[error("{path}: {msg}")]
-    File {
-        /// The file.
-        path: String,
-        /// What is wrong.
-        msg: String,
-    },
-    /// A tensor is missing or of the wrong shape or type.
-    #[error("{path}: tensor '{tensor}': {msg}")]
-    Tensor {
-        /// The file.
-        path: String,
-        /// The tensor.
-        tensor: String,
-        /// What is wrong.
-        msg: String,
-    },
+/// How a SAC policy is evaluated (the preset's keys).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SacSettings {
+    /// The left/right symmetry (the reference's default: true).
+    pub symmetry: bool,
+    /// tanh of the mean (true) or a seeded sample (false).
+    pub deterministic: bool,
+    /// The sampling seed.
+    pub seed: u32,
+    /// The observation.
+    pub representation: StateRepresentation,
 }
 
-/// The actor's weights (row-major), shared by clones of the controller.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Actor {
-    w1: Vec<f32>,
-    b1: Vec<f32>,
-    w2: Vec<f32>,
-    b2: Vec<f32>,
-    w_mu: Vec<f32>,
-    b_mu: f32,
-}
-
-impl Actor {
-    /// Read the actor from a stable-baselines3 SAC zip.
-    pub fn load_sb3_zip(path: &Path) -> Result<Self, PolicyError> {
-        let p = path.display().to_string();
-        let file_err = |msg: String| PolicyError::File { path: p.clone(), msg };
-        // a bundled preset's model is compiled into the binary (crate::bundle)
-        let bytes = match crate::bundle::read_bytes(path) {
-            Some(b) => b.to_vec(),
-            None => std::fs::read(path).map_err(|e| file_err(e.to_string()))?,
-        };
-        let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bytes))
-            .map_err(|e| file_err(format!("not a stable-baselines3 zip: {e}")))?;
-        let mut pth = Vec::new();
-        zip.by_name("policy.pth")
-            .map_err(|e| file_err(format!("no policy.pth in the zip ({e}); is it a stable-baselines3 model?")))?
-            .read_to_end(&mut pth)
-            .map_err(|e| file_err(e.to_string()))?;
-        // pytorch-reader reads a checkpoint's tensors from a file: a private temporary copy
-        let tmp = std::env::temp_dir().join(format!("pendulum-policy-{}-{:p}.pth", std::process::id(), &pth));
-        std::fs::write(&tmp, &pth).map_err(|e| file_err(format!("temporary copy: {e}")))?;
-        let reader = pytorch_reader::PytorchReader::new(&tmp);
-        let _ = std::fs::remove_file(&tmp);
-        let reader = reader.map_err(|e| file_err(format!("policy.pth: {e}")))?;
-        let tensor = |name: &str, shape: &[usize]| -> Result<Vec<f32>, PolicyError> {
-            let terr = |msg: String| PolicyError::Tensor { path: p.clone(), tensor: name.to_string(), msg };
-            let t = reader.get(name).ok_or_else(|| terr("missing (a SAC actor has latent_pi.0/2 and mu)".into()))?;
-            if t.shape() != shape {
-                return Err(terr(format!("shape {:?} (accepted: {shape:?})", t.shape())));
-            }
-            if t.dtype() != pytorch_reader::DType::F32 {
-                return Err(terr(format!("dtype {:?} (accepted: F32)", t.dtype())));
-            }
-            let bytes = t.read().map_err(|e| terr(e.to_string()))?;
-            Ok(bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
-        };
-        Ok(Self {
-            w1: tensor("actor.latent_pi.0.weight", &[HIDDEN, 2])?,
-            b1: tensor("actor.latent_pi.0.bias", &[HIDDEN])?,
-            w2: tensor("actor.latent_pi.2.weight", &[HIDDEN, HIDDEN])?,
-            b2: tensor("actor.latent_pi.2.bias", &[HIDDEN])?,
-            w_mu: tensor("actor.mu.weight", &[1, HIDDEN])?,
-            b_mu: tensor("actor.mu.bias", &[1])?[0],
-        })
-    }
-
-    /// The deterministic action tanh(μ(obs)) ∈ (−1, 1); no allocation.
-    #[inline]
-    pub fn action(&self, obs: [f32; 2]) -> f32 {
-        let mut h1 = [0f32; HIDDEN];
-        for (i, h) in h1.iter_mut().enumerate() {
-            *h = (self.w1[2 * i] * obs[0] + self.w1[2 * i + 1] * obs[1] + self.b1[i]).max(0.0);
-        }
-        let mut mu = self.b_mu;
-        for i in 0..HIDDEN {
-            let row = &self.w2[i * HIDDEN..(i + 1) * HIDDEN];
-            // eight partial sums, so that the compiler can keep them in one SIMD register
-            let mut acc = [0f32; 8];
-            for (w, x) in row.chunks_exact(8).zip(h1.chunks_exact(8)) {
-                for k in 0..8 {
-                    acc[k] += w[k] * x[k];
-                }
-            }
-            let z = acc.iter().sum::<f32>() + self.b2[i];
-            mu += self.w_mu[i] * z.max(0.0);
-        }
-        mu.tanh()
+impl Default for SacSettings {
+    fn default() -> Self {
+        Self { symmetry: true, deterministic: true, seed: 0, representation: StateRepresentation::Two }
     }
 }
 
 /// The SAC controller.
 #[derive(Debug, Clone)]
 pub struct Sac {
-    actor: Arc<Actor>,
+    actor: Arc<Mlp>,
     limit: TorqueLimit,
-    symmetry: bool,
+    settings: SacSettings,
+    rng: Mt19937,
 }
 
 impl Sac {
-    /// A controller of `actor` scaled to `limit`.
-    pub fn new(actor: Arc<Actor>, limit: TorqueLimit, symmetry: bool) -> Self {
-        Self { actor, limit, symmetry }
+    /// A controller of `actor` (which must have a log-std head if it samples, and the
+    /// representation's input width) scaled to `limit`.
+    pub fn new(actor: Arc<Mlp>, limit: TorqueLimit, settings: SacSettings) -> Self {
+        debug_assert_eq!(actor.n_in(), settings.representation.width());
+        Self { actor, limit, settings, rng: Mt19937::new(settings.seed) }
     }
 
-    /// The torque at (θ, θ̇), N·m.
+    /// The torque at (θ, θ̇), N·m (draws one sample when sampling).
     #[inline]
-    pub fn torque(&self, theta_rad: f64, omega_rad_s: f64) -> f64 {
+    pub fn torque(&mut self, theta_rad: f64, omega_rad_s: f64) -> f64 {
         let tau_max = self.limit.nm();
         if theta_rad.abs() < 1e-4 && omega_rad_s.abs() < 1e-4 {
             return tau_max;
         }
-        let wrapped = (theta_rad + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-        let obs = [wrapped as f32, omega_rad_s.clamp(-VEL_CLIP_RAD_S, VEL_CLIP_RAD_S) as f32];
-        let sign = if self.symmetry { (wrapped as f32).signum() * f32::from(wrapped != 0.0) } else { 1.0 };
-        let a = self.actor.action([obs[0] * sign, obs[1] * sign]) * sign;
-        f64::from(a) * tau_max
+        let s = self.settings;
+        let (obs, sign) = observe(theta_rad, omega_rad_s, s.representation, true, s.symmetry);
+        let heads = self.actor.heads(&obs[..s.representation.width()]);
+        let a = match (s.deterministic, heads.log_std) {
+            (false, Some(ls)) => {
+                let std = ls.clamp(LOG_STD_RANGE.0, LOG_STD_RANGE.1).exp();
+                (heads.mu + std * self.rng.randn() as f32).tanh()
+            }
+            _ => heads.mu.tanh(),
+        };
+        f64::from(a * sign) * tau_max
     }
 }
 
@@ -161,7 +86,9 @@ impl Controller for Sac {
     fn name(&self) -> &'static str {
         "sac"
     }
-    fn reset(&mut self, _x0: &State) {}
+    fn reset(&mut self, _x0: &State) {
+        self.rng = Mt19937::new(self.settings.seed);
+    }
     fn set_goal(&mut self, _goal: &State) {}
     fn control(&mut self, m: &Measurement) -> Result<Output, ControlError> {
         check_measurement(m)?;

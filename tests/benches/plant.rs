@@ -43,6 +43,8 @@ const CONTROLLERS: &[&str] = &[
     "energy-shaping-lqr",
     "open-loop-lqr",
     "tvlqr-lqr",
+    "sac-reference",
+    "sac-reference-sampling",
 ];
 
 /// One controller call at pseudo-random states, as the reference's `check_speed`

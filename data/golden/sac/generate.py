@@ -10,7 +10,9 @@ are allowed) and numpy, then stable-baselines3's deterministic SAC action
 tanh(mu(relu(W2·relu(W1·obs + b1) + b2))) is applied as the reference's `SacController` does:
 θ wrapped to [−π, π), θ̇ clipped to ±20 for the observation (float32), the left/right symmetry
 (observation and action times sign(θ_wrapped)), the torque limit, and the at-rest kick
-(|θ| and |θ̇| < 1e-4 → the full limit). Writes forward.csv next to itself.
+(|θ| and |θ̇| < 1e-4 → the full limit). Writes forward.csv next to itself, and heads.csv: the
+actor's mean μ and log σ (SB3's log_std head, unclipped) at the symmetric observation, which
+is what sampling (tanh(μ + exp(clip(log σ, −20, 2))·ε)) needs.
 
     ~/.cache/pendulum-refvenv/bin/python data/golden/sac/generate.py
 """
@@ -58,6 +60,14 @@ def action(sd, obs):
     return float(np.tanh(sd["actor.mu.weight"] @ h + sd["actor.mu.bias"])[0])
 
 
+def heads(sd, obs):
+    h = np.maximum(sd["actor.latent_pi.0.weight"] @ obs + sd["actor.latent_pi.0.bias"], 0)
+    h = np.maximum(sd["actor.latent_pi.2.weight"] @ h + sd["actor.latent_pi.2.bias"], 0)
+    mu = sd["actor.mu.weight"] @ h + sd["actor.mu.bias"]
+    log_std = sd["actor.log_std.weight"] @ h + sd["actor.log_std.bias"]
+    return float(mu[0]), float(log_std[0])
+
+
 def torque(sd, pos, vel):
     wrapped = np.mod(pos + np.pi, 2 * np.pi) - np.pi
     obs = np.array([wrapped, np.clip(vel, -20, 20)], dtype=np.float32)
@@ -80,6 +90,14 @@ def main():
         w.writerow(["pos", "vel", "torque_limit", "torque"])
         for p, v in states:
             w.writerow([repr(p), repr(v), LIMIT, repr(torque(sd, p, v))])
+    with open(os.path.join(HERE, "heads.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["obs0", "obs1", "mu", "log_std"])
+        for p, v in states:
+            wrapped = np.mod(p + np.pi, 2 * np.pi) - np.pi
+            obs = (np.array([wrapped, np.clip(v, -20, 20)], dtype=np.float32) * np.sign(wrapped)).astype(np.float32)
+            mu, ls = heads(sd, obs)
+            w.writerow([repr(float(obs[0])), repr(float(obs[1])), repr(mu), repr(ls)])
 
 
 if __name__ == "__main__":
