@@ -15,7 +15,7 @@ use std::path::{Component, Path, PathBuf};
 pub const BUNDLE_ROOT: &str = "<bundled>";
 
 /// `(repository path, contents)` of every bundled file.
-pub const FILES: [(&str, &str); 51] = [
+pub const FILES: [(&str, &str); 57] = [
     ("controllers/energy-shaping-lqr.toml", include_str!("../controllers/energy-shaping-lqr.toml")),
     ("controllers/energy-shaping-near-lqr.toml", include_str!("../controllers/energy-shaping-near-lqr.toml")),
     ("controllers/energy-shaping-roa-lqr.toml", include_str!("../controllers/energy-shaping-roa-lqr.toml")),
@@ -42,6 +42,12 @@ pub const FILES: [(&str, &str); 51] = [
     ("controllers/pid.toml", include_str!("../controllers/pid.toml")),
     ("controllers/sysid-excitation.toml", include_str!("../controllers/sysid-excitation.toml")),
     ("controllers/sac-reference.toml", include_str!("../controllers/sac-reference.toml")),
+    ("controllers/sac.toml", include_str!("../controllers/sac.toml")),
+    ("controllers/ddpg.toml", include_str!("../controllers/ddpg.toml")),
+    ("planners/train/sac.toml", include_str!("../planners/train/sac.toml")),
+    ("planners/train/ddpg.toml", include_str!("../planners/train/ddpg.toml")),
+    ("planners/train/sac-reference.toml", include_str!("../planners/train/sac-reference.toml")),
+    ("planners/train/ddpg-reference.toml", include_str!("../planners/train/ddpg-reference.toml")),
     ("controllers/sac-reference-sampling.toml", include_str!("../controllers/sac-reference-sampling.toml")),
     ("controllers/tvlqr-dircol-n60.toml", include_str!("../controllers/tvlqr-dircol-n60.toml")),
     ("controllers/tvlqr-ddp.toml", include_str!("../controllers/tvlqr-ddp.toml")),
@@ -106,8 +112,11 @@ pub fn is_bundled(path: &Path) -> bool {
 }
 
 /// Bundled binary files (learned models the bundled presets load), `(repository path, bytes)`.
-pub const BINARY_FILES: [(&str, &[u8]); 1] =
-    [("data/models/sac_model.zip", include_bytes!("../data/models/sac_model.zip"))];
+pub const BINARY_FILES: [(&str, &[u8]); 3] = [
+    ("data/models/sac_model.zip", include_bytes!("../data/models/sac_model.zip")),
+    ("data/models/sac/best.safetensors", include_bytes!("../data/models/sac/best.safetensors")),
+    ("data/models/ddpg/best.safetensors", include_bytes!("../data/models/ddpg/best.safetensors")),
+];
 
 /// The bytes of a bundled binary `path` (`..` components resolved), if it is one.
 pub fn read_bytes(path: &Path) -> Option<&'static [u8]> {

@@ -25,6 +25,7 @@ pub mod ident;
 pub mod planners;
 pub mod plant;
 pub mod record;
+pub mod rl;
 pub mod rng;
 pub mod roa;
 pub mod runtime;

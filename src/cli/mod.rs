@@ -24,6 +24,7 @@ pub mod run;
 pub mod script;
 pub mod sim;
 pub mod sysid;
+pub mod train;
 pub mod virtual_motor;
 
 use clap::{Parser, Subcommand};
@@ -75,6 +76,8 @@ pub enum Command {
     Roa(roa::RoaArgs),
     /// The funnel (time-varying region of attraction) of a TVLQR preset along its trajectory.
     Funnel(funnel::FunnelArgs),
+    /// Train a learned swing-up policy (SAC or DDPG) on the reference's gym environment.
+    Train(train::TrainArgs),
 }
 
 /// Parse arguments, run, and map errors to exit codes (2: bad input, 1: failure).
@@ -105,6 +108,7 @@ pub fn main() -> ExitCode {
         Some(Command::Sysid(a)) => sysid::run(&a),
         Some(Command::Roa(a)) => roa::run(&a),
         Some(Command::Funnel(a)) => funnel::run(&a),
+        Some(Command::Train(a)) => train::run(&a),
         None => console::run(&console::ConsoleArgs::default()),
     };
     match result {

@@ -231,7 +231,7 @@ impl Preset {
             &loc,
             "kind",
             &raw.kind,
-            "one of open_loop, pid, tvlqr, gravity_compensation, energy_shaping, lqr, energy_shaping_lqr, open_loop_lqr, combined, ilqr_mpc",
+            "one of open_loop, pid, tvlqr, gravity_compensation, energy_shaping, lqr, energy_shaping_lqr, open_loop_lqr, combined, ilqr_mpc, sac, ddpg",
         )?;
         let Some(&(_, kind, allowed)) = KINDS.iter().find(|k| k.0 == kind_f.get_ref()) else {
             let names = KINDS.iter().map(|k| k.0).collect::<Vec<_>>().join(", ");

@@ -8,6 +8,7 @@ fn every_shipped_file_is_bundled_as_it_is() {
     for (dir, ext) in [
         ("controllers", "toml"),
         ("planners", "toml"),
+        ("planners/train", "toml"),
         ("profiles", "toml"),
         ("data/reference/trajectories", "csv"),
         ("data/leaderboard", "csv"),

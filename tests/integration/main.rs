@@ -25,6 +25,7 @@ mod scenarios;
 mod toolkit;
 mod tools;
 mod torque_bound;
+mod train;
 mod vcan;
 
 /// Path inside the repository.
