@@ -22,6 +22,7 @@ pub mod config;
 pub mod controllers;
 pub mod hardware;
 pub mod ident;
+pub mod input;
 pub mod planners;
 pub mod plant;
 pub mod record;

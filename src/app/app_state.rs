@@ -170,6 +170,8 @@ pub struct AppState {
     pub roa: Option<crate::controllers::RoaEllipse>,
     /// The loaded TVLQR's funnel, if its preset has one.
     pub funnel: Option<std::sync::Arc<crate::controllers::FunnelTrack>>,
+    /// The loaded gamepad controller's device state, if it is one.
+    pub gamepad: Option<std::sync::Arc<crate::input::GamepadShared>>,
 }
 
 impl AppState {
@@ -320,6 +322,7 @@ impl AppState {
             show_preflight: false,
             roa: None,
             funnel: None,
+            gamepad: None,
         }
     }
 

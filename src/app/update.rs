@@ -331,6 +331,7 @@ pub fn describe(e: &SessionEvent) -> String {
             "WARNING: shadow model RMS residual {rms:.3} rad > {bound} rad: the pendulum does not match the profile"
         ),
         EventKind::TripState(pos, vel, bound) => format!("  at θ {pos:+.3} rad, θ̇ {vel:+.3} rad/s (bound {bound})"),
+        EventKind::ControllerFailed(m) => format!("CONTROLLER: {m}"),
     };
     format!("{:7.2} s  {what}", e.time_s)
 }

@@ -116,7 +116,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     let (presets, skipped) = preset_entries();
     let initial = a.controller.clone().unwrap_or_else(|| "energy-shaping-lqr".into());
     let (controller, _) = build_controller(&initial, &profile).map_err(CliError::input)?;
-    let (initial_roa, initial_funnel) = (controller.roa(), controller.funnel());
+    let (initial_roa, initial_funnel, initial_pad) = (controller.roa(), controller.funnel(), controller.gamepad());
     let backend = crate::session::choose_backend(&profile, a.hardware, a.sim).map_err(CliError::Input)?;
     // A can or virtual session is recorded unless asked not to (checked writable before anything runs).
     let rec = a.rec.or_default(&profile, mode != Mode::Sim, &initial)?;
@@ -170,6 +170,7 @@ pub fn run(a: &ConsoleArgs) -> Result<ExitCode, CliError> {
     state.keys = keys;
     state.roa = initial_roa;
     state.funnel = initial_funnel;
+    state.gamepad = initial_pad;
     state.color = std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
     state.planner = a.planner.clone();
     if default_noise {
@@ -395,6 +396,7 @@ impl Jobs {
             Ok(Ok(c)) => {
                 state.roa = c.roa();
                 state.funnel = c.funnel();
+                state.gamepad = c.gamepad();
                 let cmd = Command::SwitchController(c, b.name.clone());
                 self.building = None;
                 return Some(cmd);
@@ -557,6 +559,7 @@ fn summary_json(r: &SessionReport, exit: &Result<Exit, String>) -> serde_json::V
         "motor_disabled": r.motor_disabled,
         "last_command_torque_nm": r.last_command.map(|c| c.torque_nm),
         "final_state": [r.last.pos_rad, r.last.vel_rad_s],
+        "swingup_time_s": r.stats.swingup_time_s,
         "events": r.events.iter().map(crate::app::update::describe).collect::<Vec<_>>(),
     })
 }

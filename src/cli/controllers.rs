@@ -6,7 +6,7 @@
 use super::CliError;
 use super::common::ProfileArgs;
 use crate::controllers::build::build_from_preset;
-use crate::controllers::preset::Preset;
+use crate::controllers::preset::{Kind, Preset};
 use clap::Args;
 use std::process::ExitCode;
 
@@ -27,8 +27,19 @@ pub fn run(a: &ControllersArgs) -> Result<ExitCode, CliError> {
     for found in crate::bundle::catalogue("controllers", "toml") {
         let source = found.origin.as_str();
         match Preset::load(&found.path).map_err(|e| e.to_string()).and_then(|p| {
+            // a gamepad preset is validated, not built: its device is opened by the session
+            // that uses it (and is refused there, before arming, when it is absent)
+            if p.kind == Kind::Gamepad {
+                return Ok(p);
+            }
             build_from_preset(&p, &profile.pendulum, profile.torque_limit, 0).map(|_| p).map_err(|e| e.to_string())
         }) {
+            Ok(p) if p.kind == Kind::Gamepad => outln!(
+                "{:<32} {:<20} {source:<12} {} (its device is opened when a session loads it)",
+                p.name,
+                p.kind.as_str(),
+                p.description
+            ),
             Ok(p) => outln!("{:<32} {:<20} {source:<12} {}", p.name, p.kind.as_str(), p.description),
             Err(e) => {
                 bad += 1;

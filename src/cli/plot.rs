@@ -4,6 +4,7 @@
 //! * `plot policy PRESET` — torque heatmap over θ ∈ [−π, π] × θ̇ ∈ [−8, 8] rad/s.
 //! * `plot bench FILE...` — bar charts of the criteria from `pendulum bench` TOML/JSON files or
 //!   the reference's `benchmark.yml` files.
+//! * `plot curves FILE.csv` — the learning curves of a `pendulum train` run.
 
 use super::CliError;
 use super::bench::preset_factory;
@@ -57,6 +58,17 @@ pub enum PlotKind {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Learning curves of a training run (`curves.csv` from `pendulum train`).
+    Curves {
+        /// The curves CSV.
+        file: PathBuf,
+        /// Output PNG (default: the CSV's path with .png).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Title (default: the CSV's path).
+        #[arg(long)]
+        title: Option<String>,
+    },
     /// Bar charts of benchmark results (TOML/JSON from `pendulum bench`, or benchmark.yml).
     Bench {
         /// Result files.
@@ -91,6 +103,14 @@ pub fn run(a: &PlotArgs) -> Result<ExitCode, CliError> {
             let out = out.clone().unwrap_or_else(|| file.with_extension("png"));
             let title = title.clone().unwrap_or_else(|| file.display().to_string());
             plot_run(&series, &title, &out).map_err(plot_err)?;
+            out
+        }
+        PlotKind::Curves { file, out, title } => {
+            Files::new().input("FILE", Some(file)).output("--out", out.as_deref()).check()?;
+            let curves = crate::analysis::plot::curves::load_curves(file).map_err(plot_err)?;
+            let out = out.clone().unwrap_or_else(|| file.with_extension("png"));
+            let title = title.clone().unwrap_or_else(|| format!("learning curves: {}", file.display()));
+            crate::analysis::plot::curves::plot_curves(&curves, &title, &out).map_err(plot_err)?;
             out
         }
         PlotKind::Policy { preset, profile, resolution, vel_max, out } => {

@@ -339,6 +339,11 @@ fn summary_json(
         "samples": rec.samples,
         "running_samples": rec.running_samples,
         "final_state": [r.last.pos_rad, r.last.vel_rad_s],
+        "swingup_time_s": s.swingup_time_s,
+        "controller_failure": r.events.iter().find_map(|e| match &e.kind {
+            crate::telemetry::EventKind::ControllerFailed(m) => Some(m.clone()),
+            _ => None,
+        }),
         "fault": r.fault.map(|f| f.as_str()),
         "fault_detail": r.fault.map(|f| f.to_string()),
         "trip_state": r.trip_state.map(|(p, v)| [p, v]),

@@ -44,6 +44,40 @@ pub struct TrainArgs {
     /// Output directory (created; files in it are replaced).
     #[arg(long, default_value = "train-out")]
     pub out: PathBuf,
+    /// Also stream the learning curves to a Rerun recording (`.rrd`), one point per evaluation
+    /// on the timeline `step`.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub record: Option<PathBuf>,
+}
+
+/// The learning curve as Rerun scalars (`train/return`, `eval/return`, `eval/goal_fraction`,
+/// `loss/critic`, `loss/actor`, `sac/alpha`), on the timeline `step`.
+struct CurveStream(rerun::RecordingStream);
+
+impl CurveStream {
+    fn open(path: &Path) -> Result<Self, CliError> {
+        rerun::RecordingStreamBuilder::new("pendulum-train")
+            .save(path)
+            .map(Self)
+            .map_err(|e| CliError::Input(format!("--record {}: {e}", path.display())))
+    }
+
+    fn log(&self, row: &crate::rl::run::CurveRow) -> Result<(), String> {
+        self.0.set_time_sequence("step", row.step as i64);
+        let values = [
+            ("train/return", row.train_return),
+            ("eval/return", row.eval.mean_return),
+            ("eval/goal_fraction", row.eval.goal_fraction),
+            ("loss/critic", f64::from(row.stats.critic_loss)),
+            ("loss/actor", f64::from(row.stats.actor_loss)),
+            ("sac/alpha", f64::from(row.stats.alpha)),
+        ];
+        // α is SAC's; a DDPG row carries 0 there
+        for (path, v) in values.into_iter().filter(|(p, v)| v.is_finite() && !(*p == "sac/alpha" && *v == 0.0)) {
+            self.0.log(path, &rerun::Scalars::single(v)).map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
 }
 
 /// A path as given, or a name in `planners/train/` (the working directory's, the user's, then
@@ -91,6 +125,7 @@ pub fn run(a: &TrainArgs) -> Result<ExitCode, CliError> {
         s.seed = seed;
     }
     std::fs::create_dir_all(&a.out).map_err(|e| CliError::Input(format!("--out {}: {e}", a.out.display())))?;
+    let stream = a.record.as_deref().map(CurveStream::open).transpose()?;
     let curves_path = a.out.join("curves.csv");
     let mut curves =
         std::fs::File::create(&curves_path).map_err(|e| CliError::Input(format!("{}: {e}", curves_path.display())))?;
@@ -125,6 +160,9 @@ pub fn run(a: &TrainArgs) -> Result<ExitCode, CliError> {
             &mut |row, policy| {
                 if let Err(e) = writeln!(curves, "{}", row.csv()) {
                     write_err.get_or_insert(format!("{}: {e}", curves_path.display()));
+                }
+                if let Some(Err(e)) = stream.as_ref().map(|s| s.log(row)) {
+                    write_err.get_or_insert(format!("--record: {e}"));
                 }
                 let latest = a.out.join("latest.safetensors");
                 if let Err(e) =
@@ -164,6 +202,9 @@ pub fn run(a: &TrainArgs) -> Result<ExitCode, CliError> {
                 if let Err(e) = writeln!(curves, "{}", row.csv()) {
                     write_err.get_or_insert(format!("{}: {e}", curves_path.display()));
                 }
+                if let Some(Err(e)) = stream.as_ref().map(|s| s.log(row)) {
+                    write_err.get_or_insert(format!("--record: {e}"));
+                }
                 let latest = a.out.join("latest.safetensors");
                 if let Err(e) =
                     policy_file::save_checkpoint(&latest, policy, PolicyAlgorithm::Ddpg, &provenance(row.step))
@@ -187,6 +228,9 @@ pub fn run(a: &TrainArgs) -> Result<ExitCode, CliError> {
         ),
     };
     bar.finish_and_clear();
+    if let Some(s) = &stream {
+        let _ = s.0.flush_blocking();
+    }
     if let Some(e) = write_err {
         return Err(CliError::Failed(format!("writing the run's files: {e}")));
     }

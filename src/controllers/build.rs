@@ -82,6 +82,14 @@ pub enum BuildError {
         /// The model error (with file and tensor).
         source: super::policy_file::PolicyError,
     },
+    /// The gamepad could not be opened.
+    #[error("preset '{preset}': {source}")]
+    Gamepad {
+        /// Preset name.
+        preset: String,
+        /// Why (naming the device and the fix).
+        source: crate::input::GamepadError,
+    },
     /// Combined presets nested too deeply (or a cycle).
     #[error("preset '{0}': combined presets nest deeper than 4 levels (a cycle?)")]
     TooDeep(String),
@@ -241,6 +249,16 @@ pub fn build_from_preset(
         PresetSpec::Ddpg(spec) => {
             let actor = load_policy(preset, spec, super::policy_file::Algorithm::Ddpg)?;
             Box::new(super::ddpg::Ddpg::new(actor, limit, spec.settings.representation, spec.settings.symmetry))
+        }
+        PresetSpec::Gamepad { device, mapping, max_vel_rad_s, lqr } => {
+            let pad = crate::input::open_gamepad(device.as_deref(), mapping)
+                .map_err(|source| BuildError::Gamepad { preset: preset.name.clone(), source })?;
+            Box::new(super::gamepad::Gamepad::new(
+                pad,
+                Lqr::new(p, limit, *lqr).map_err(riccati)?,
+                limit,
+                *max_vel_rad_s,
+            ))
         }
         PresetSpec::IlqrMpc { settings } => Box::new(
             super::ilqr_mpc::IlqrMpc::new(&p, limit, *settings)

@@ -14,6 +14,7 @@
 //! | `ilqr_mpc` | [`ilqr_mpc`] | iLQR model-predictive control |
 //! | `sac` | [`sac`] | a learned SAC policy ([`mlp`], [`policy_file`]) |
 //! | `ddpg` | [`ddpg`] | a learned DDPG policy |
+//! | `gamepad` | [`gamepad`] | the operator's stick, LQR on both shoulder buttons |
 //!
 //! Presets (`controllers/*.toml`) are read by [`preset`] and turned into controllers by
 //! [`build`].
@@ -23,6 +24,7 @@ pub mod combined;
 pub mod ddpg;
 pub mod energy_shaping;
 pub mod energy_shaping_lqr;
+pub mod gamepad;
 pub mod gravity_compensation;
 pub mod ilqr_mpc;
 pub mod lqr;

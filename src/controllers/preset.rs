@@ -43,6 +43,14 @@ struct RawPreset {
     deterministic: Option<Field<bool>>,
     state_representation: Option<Field<i64>>,
     seed: Option<Field<i64>>,
+    device: Option<Field<String>>,
+    axis: Option<Field<String>>,
+    take_over: Option<Field<[String; 2]>>,
+    estop_button: Option<Field<String>>,
+    dead_zone: Option<Field<f64>>,
+    scale: Option<Field<f64>>,
+    invert: Option<Field<bool>>,
+    max_vel_rad_s: Option<Field<f64>>,
     rho: Option<Field<f64>>,
     clip: Option<Field<bool>>,
     kp: Option<Field<f64>>,
@@ -86,9 +94,11 @@ pub enum Kind {
     Sac,
     /// `ddpg`
     Ddpg,
+    /// `gamepad`
+    Gamepad,
 }
 
-const KINDS: [(&str, Kind, &[&str]); 12] = [
+const KINDS: [(&str, Kind, &[&str]); 13] = [
     ("open_loop", Kind::OpenLoop, &["trajectory", "playback"]),
     ("pid", Kind::Pid, &["trajectory", "playback", "kp", "ki", "kd", "feed_forward"]),
     ("tvlqr", Kind::Tvlqr, &["trajectory", "q_diag", "r", "qf_diag", "funnel"]),
@@ -101,6 +111,22 @@ const KINDS: [(&str, Kind, &[&str]); 12] = [
     ("ilqr_mpc", Kind::IlqrMpc, &["ilqr"]),
     ("sac", Kind::Sac, &["model", "symmetry", "deterministic", "seed", "state_representation"]),
     ("ddpg", Kind::Ddpg, &["model", "symmetry", "deterministic", "state_representation"]),
+    (
+        "gamepad",
+        Kind::Gamepad,
+        &[
+            "device",
+            "axis",
+            "take_over",
+            "estop_button",
+            "dead_zone",
+            "scale",
+            "invert",
+            "max_vel_rad_s",
+            "q_diag",
+            "r",
+        ],
+    ),
 ];
 
 impl Kind {
@@ -188,6 +214,17 @@ pub enum PresetSpec {
     Sac(super::preset_policy::PolicySpec),
     /// A learned DDPG policy.
     Ddpg(super::preset_policy::PolicySpec),
+    /// Gamepad teleoperation.
+    Gamepad {
+        /// The device: a path, a name, or `None` (the first with the axis).
+        device: Option<String>,
+        /// Axis and buttons.
+        mapping: crate::input::GamepadMapping,
+        /// The velocity cut-off, rad/s.
+        max_vel_rad_s: f64,
+        /// The take-over LQR.
+        lqr: LqrWeights,
+    },
 }
 
 /// A validated controller preset.
@@ -231,7 +268,7 @@ impl Preset {
             &loc,
             "kind",
             &raw.kind,
-            "one of open_loop, pid, tvlqr, gravity_compensation, energy_shaping, lqr, energy_shaping_lqr, open_loop_lqr, combined, ilqr_mpc, sac, ddpg",
+            "one of open_loop, pid, tvlqr, gravity_compensation, energy_shaping, lqr, energy_shaping_lqr, open_loop_lqr, combined, ilqr_mpc, sac, ddpg, gamepad",
         )?;
         let Some(&(_, kind, allowed)) = KINDS.iter().find(|k| k.0 == kind_f.get_ref()) else {
             let names = KINDS.iter().map(|k| k.0).collect::<Vec<_>>().join(", ");
@@ -276,7 +313,20 @@ fn set_keys(raw: &RawPreset) -> Vec<(&'static str, std::ops::Range<usize>)> {
         playback,
         first,
         second,
-        compute_both
+        compute_both,
+        model,
+        symmetry,
+        deterministic,
+        seed,
+        state_representation,
+        device,
+        axis,
+        take_over,
+        estop_button,
+        dead_zone,
+        scale,
+        invert,
+        max_vel_rad_s
     );
     for (name, c) in [("switch", &raw.switch), ("switch_back", &raw.switch_back)] {
         if let Some(c) = c {
@@ -361,6 +411,79 @@ fn build_spec(loc: &Loc<'_>, raw: &RawPreset, kind: Kind, base: &Path) -> Result
             let spec = super::preset_policy::policy_spec(loc, &policy, kind == Kind::Ddpg, base)?;
             if kind == Kind::Ddpg { PresetSpec::Ddpg(spec) } else { PresetSpec::Sac(spec) }
         }
+        Kind::Gamepad => gamepad_spec(loc, raw)?,
+    })
+}
+
+fn gamepad_spec(loc: &Loc<'_>, raw: &RawPreset) -> Result<PresetSpec, ConfigError> {
+    use crate::input::mapping::{parse_axis, parse_button};
+    let d = crate::input::GamepadMapping::default();
+    let button = |field: &str, f: &Field<String>| {
+        parse_button(f.get_ref()).ok_or_else(|| {
+            invalid(loc, field, f, "is not an input button (accepted: kernel names such as BTN_TL, BTN_TR, BTN_SOUTH, BTN_PINKIE; `evtest` lists a pad's)".into())
+        })
+    };
+    let axis = match &raw.axis {
+        None => d.axis,
+        Some(f) => parse_axis(f.get_ref()).ok_or_else(|| {
+            invalid(
+                loc,
+                "axis",
+                f,
+                "is not an absolute axis (accepted: kernel names such as ABS_X, ABS_Y, ABS_RX, ABS_RZ)".into(),
+            )
+        })?,
+    };
+    let take_over = match &raw.take_over {
+        None => d.take_over,
+        Some(f) => {
+            let [a, b] = f.get_ref();
+            let parse = |n: &String| {
+                parse_button(n).ok_or_else(|| {
+                    invalid(
+                        loc,
+                        "take_over",
+                        f,
+                        format!("names '{n}', not an input button (accepted: kernel names such as BTN_TL, BTN_TR)"),
+                    )
+                })
+            };
+            [parse(a)?, parse(b)?]
+        }
+    };
+    let mapping = crate::input::GamepadMapping {
+        axis,
+        take_over,
+        estop: raw.estop_button.as_ref().map(|f| button("estop_button", f)).transpose()?,
+        dead_zone: raw
+            .dead_zone
+            .as_ref()
+            .map_or(Ok(d.dead_zone), |f| number(loc, "dead_zone", f, Bound::Closed(0.0), Bound::Open(1.0), ""))?,
+        scale: raw
+            .scale
+            .as_ref()
+            .map_or(Ok(d.scale), |f| number(loc, "scale", f, Bound::Open(0.0), Bound::Closed(10.0), ""))?,
+        invert: raw.invert.as_ref().is_some_and(|f| *f.get_ref()),
+    };
+    let device = match &raw.device {
+        Some(f) if f.get_ref().trim().is_empty() => {
+            return Err(invalid(
+                loc,
+                "device",
+                f,
+                "is empty (accepted: a path such as /dev/input/event5, a device name, or no key for the first gamepad)"
+                    .into(),
+            ));
+        }
+        f => f.as_ref().map(|f| f.get_ref().clone()),
+    };
+    Ok(PresetSpec::Gamepad {
+        device,
+        mapping,
+        max_vel_rad_s: raw.max_vel_rad_s.as_ref().map_or(Ok(super::gamepad::MAX_VEL_RAD_S), |f| {
+            number(loc, "max_vel_rad_s", f, Bound::Open(0.0), Bound::Closed(100.0), "rad/s")
+        })?,
+        lqr: lqr_weights(loc, raw, [10.0, 1.0], 1.0)?,
     })
 }
 

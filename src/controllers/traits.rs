@@ -69,6 +69,14 @@ pub enum ControlError {
         /// Measured velocity.
         vel_rad_s: f64,
     },
+    /// An operator input the controller needs is gone (a gamepad unplugged) or asked to stop.
+    #[error("controller '{controller}': {reason}")]
+    InputLost {
+        /// Controller name.
+        controller: &'static str,
+        /// What happened, naming the device.
+        reason: String,
+    },
     /// The controller failed for a reason of its own.
     #[error("controller '{controller}' failed: {reason}")]
     Failed {
@@ -171,6 +179,10 @@ pub trait Controller: Send {
     }
     /// The funnel attached to this controller (a TVLQR preset's `funnel`), if any.
     fn funnel(&self) -> Option<std::sync::Arc<FunnelTrack>> {
+        None
+    }
+    /// The gamepad this controller reads, if any (the console shows its state).
+    fn gamepad(&self) -> Option<std::sync::Arc<crate::input::GamepadShared>> {
         None
     }
 }

@@ -227,6 +227,12 @@ fn run_loop(
                 acc.jitter.record(timing.lateness_s);
                 acc.compute.record(s.compute_s);
                 acc.overruns += u64::from(timing.overrun);
+                if acc.swingup_time_s.is_none()
+                    && s.state == crate::telemetry::SessionState::Running
+                    && crate::telemetry::is_swung_up(s.pos_rad, s.vel_rad_s)
+                {
+                    acc.swingup_time_s = Some(s.time_s);
+                }
                 publish(&shared, recorder.as_ref(), &mut acc, s);
                 last = s;
             }

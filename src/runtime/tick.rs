@@ -327,7 +327,11 @@ impl Runner {
             Ok(out) => command_from_output(out.pos_rad, out.vel_rad_s, out.torque_nm, &self.cfg.gains)
                 .map_err(|_| Fault::ControllerNonFinite),
             Err(ControlError::NonFinite { .. }) => Err(Fault::ControllerNonFinite),
-            Err(_) => Err(Fault::ControllerError),
+            Err(e) => {
+                // the reason (e.g. which gamepad was lost) goes into the event log
+                self.log(EventKind::ControllerFailed(e.to_string()));
+                Err(Fault::ControllerError)
+            }
         };
         result.unwrap_or_else(|fault| {
             self.trip(fault);

@@ -74,6 +74,8 @@ pub struct StatsAccumulator {
     pub dropped_samples: u64,
     /// Real-time scheduling obtained.
     pub realtime: bool,
+    /// First swing-up (see [`LoopStats::swingup_time_s`]).
+    pub swingup_time_s: Option<f64>,
 }
 
 impl StatsAccumulator {
@@ -92,6 +94,7 @@ impl StatsAccumulator {
             overruns: self.overruns,
             dropped_samples: self.dropped_samples,
             realtime: self.realtime,
+            swingup_time_s: self.swingup_time_s,
         }
     }
 }

@@ -32,6 +32,8 @@ pub enum EventKind {
     TripState(f64, f64, String),
     /// The shadow model's RMS residual passed its bound: (RMS, bound), rad.
     ShadowWarning(f64, f64),
+    /// The controller failed (its message, e.g. the lost gamepad); a trip follows.
+    ControllerFailed(String),
 }
 
 /// One entry in the session event log.

@@ -11,5 +11,5 @@ mod session_state;
 
 pub use event::{EventKind, SessionEvent};
 pub use report::SessionReport;
-pub use sample::{LoopStats, Telemetry};
+pub use sample::{LoopStats, Telemetry, is_swung_up};
 pub use session_state::{Fault, SessionState};

@@ -81,4 +81,14 @@ pub struct LoopStats {
     pub dropped_samples: u64,
     /// Whether the control thread runs with real-time (SCHED_FIFO) scheduling.
     pub realtime: bool,
+    /// The session time at which the pendulum first came within 0.15 rad and 0.05 rad/s of
+    /// the top while running (the reference gamepad controller's swing-up time), s.
+    pub swingup_time_s: Option<f64>,
+}
+
+/// The reference `GamepadController`'s swing-up criterion: |wrap(θ + π)| < 0.15 rad and
+/// |θ̇| < 0.05 rad/s.
+pub fn is_swung_up(pos_rad: f64, vel_rad_s: f64) -> bool {
+    let th = (pos_rad + 2.0 * std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    th.abs() < 0.15 && vel_rad_s.abs() < 0.05
 }

@@ -1,4 +1,5 @@
-//! Left column: the controller list and the profile summary.
+//! Left column: the controller list, the gamepad's state while a gamepad controller is loaded,
+//! and the profile summary.
 
 use super::theme::Theme;
 use crate::app::keys::Binding;
@@ -11,9 +12,54 @@ use ratatui::widgets::{Block, List, ListItem, ListState, Paragraph};
 /// Draw the left column.
 pub fn render(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {
     let prof_h = if area.height >= 20 { 9 } else { 6 };
-    let [list_area, prof_area] = Layout::vertical([Constraint::Min(4), Constraint::Length(prof_h)]).areas(area);
+    let pad_h = if s.gamepad.is_some() { 6 } else { 0 };
+    let [list_area, pad_area, prof_area] =
+        Layout::vertical([Constraint::Min(4), Constraint::Length(pad_h), Constraint::Length(prof_h)]).areas(area);
     controllers(f, list_area, s, t);
+    if let Some(pad) = &s.gamepad {
+        gamepad(f, pad_area, &pad.snapshot(), t);
+    }
     profile(f, prof_area, s, t);
+}
+
+/// The gamepad: connected or lost (with why), the stick as a bar, the buttons, the age of the
+/// last event (a held stick sends none: age is not staleness).
+fn gamepad(f: &mut Frame, area: Rect, g: &crate::input::GamepadSnapshot, t: &Theme) {
+    let status = if g.connected {
+        Span::styled("connected", t.ok())
+    } else {
+        Span::styled(format!("LOST: {}", g.error.as_deref().unwrap_or("not connected")), t.alarm())
+    };
+    let width = 11usize;
+    let pos = (((g.stick + 1.0) / 2.0) * (width - 1) as f64).round().clamp(0.0, (width - 1) as f64) as usize;
+    let bar: String = (0..width)
+        .map(|i| {
+            if i == pos {
+                '●'
+            } else if i == width / 2 {
+                '┼'
+            } else {
+                '─'
+            }
+        })
+        .collect();
+    let on = |b: bool| if b { "■" } else { "□" };
+    let take = g.take_over[0] && g.take_over[1];
+    let lines = vec![
+        Line::from(status),
+        Line::from(format!("stick {bar} {:+.2}", g.stick)),
+        Line::from(vec![
+            Span::raw(format!("take-over {} {}", on(g.take_over[0]), on(g.take_over[1]))),
+            Span::styled(if take { "  LQR" } else { "" }, t.target()),
+            Span::styled(if g.estop { "  E-STOP" } else { "" }, t.alarm()),
+        ]),
+        Line::from(Span::styled(format!("last event {:.1} s ago", g.age_s), t.dim())),
+    ];
+    let name: String = g.name.chars().take(area.width.saturating_sub(14) as usize).collect();
+    f.render_widget(
+        Paragraph::new(lines).block(Block::bordered().title(Span::styled(format!(" Gamepad {name} "), t.title()))),
+        area,
+    );
 }
 
 fn controllers(f: &mut Frame, area: Rect, s: &AppState, t: &Theme) {

@@ -231,3 +231,29 @@ fn status_bar_shows_the_state() {
     assert!(last.contains("E-STOP"), "{last}");
     assert!(screen.contains("E-STOP (estop) — motor disabled"), "banner shown");
 }
+
+#[test]
+fn the_side_panel_shows_the_gamepad_and_its_loss() {
+    let mut s = app(Mode::Sim);
+    let pad = std::sync::Arc::new(crate::input::GamepadShared::new("Test Pad (/dev/input/event7)"));
+    pad.set_connected(true);
+    pad.set_stick(0.5);
+    pad.set_button(crate::input::state::Button::TakeOverA, true);
+    pad.set_button(crate::input::state::Button::TakeOverB, true);
+    s.gamepad = Some(std::sync::Arc::clone(&pad));
+    feed(&mut s, SessionState::Running, 1.0);
+    for (w, h) in [(80, 24), (140, 45)] {
+        let screen = snap(&s, w, h);
+        assert!(screen.contains("Gamepad Test Pad"), "{w}×{h}:\n{screen}");
+        assert!(
+            screen.contains("connected") && screen.contains("+0.50") && screen.contains("LQR"),
+            "{w}×{h}:\n{screen}"
+        );
+    }
+    pad.lose("read error: No such device (os error 19)".into());
+    let screen = snap(&s, 140, 45);
+    assert!(screen.contains("LOST: read error: No such device"), "{screen}");
+    assert!(screen.contains("+0.00") && !screen.contains("  LQR"), "released on loss:\n{screen}");
+    s.gamepad = None;
+    assert!(!snap(&s, 140, 45).contains("Gamepad"));
+}

@@ -10,7 +10,7 @@ use std::path::Path;
 
 /// Layers bottom-up; inside a layer a module may import the ones listed before it.
 const LAYERS: [(&str, &[&str]); 6] = [
-    ("leaves", &["bundle", "rng", "plant", "traj", "actuator", "telemetry", "config"]),
+    ("leaves", &["bundle", "rng", "plant", "traj", "actuator", "telemetry", "config", "input"]),
     ("core", &["ident", "planners", "controllers", "sim", "roa", "rl"]),
     ("I/O", &["hardware", "record"]),
     ("runtime", &["runtime"]),

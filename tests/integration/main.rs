@@ -10,6 +10,7 @@ mod closed_loop;
 mod console;
 mod fixtures;
 mod funnel;
+mod gamepad;
 mod golden;
 mod ident;
 mod inputs;

@@ -69,6 +69,9 @@ fn every_shipped_preset_builds() {
     assert!(presets.len() >= 15, "{presets:?}");
     for path in presets {
         let p = Preset::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        if p.kind == pendulum::controllers::Kind::Gamepad {
+            continue; // validated above; it opens its device when built (tests/integration/gamepad.rs, the VM)
+        }
         build_from_preset(&p, &profile.pendulum, profile.torque_limit, 0)
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     }

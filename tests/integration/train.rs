@@ -116,3 +116,39 @@ fn the_shipped_learned_policies_swing_up_and_hold_the_training_pendulum() {
         assert!(record.lines().any(|l| l.starts_with("passed_at = ") && !l.contains("never")), "{preset}: {record}");
     }
 }
+
+#[test]
+fn the_curves_stream_to_rerun_and_plot_as_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let preset = dir.path().join("sac.toml");
+    std::fs::write(&preset, TINY).unwrap();
+    let (out, rrd) = (dir.path().join("run"), dir.path().join("curves.rrd"));
+    let o = pendulum(&[
+        "train",
+        "sac",
+        preset.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--record",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(std::fs::metadata(&rrd).unwrap().len() > 500, "the recording holds the curve");
+    let png = dir.path().join("curves.png");
+    let o = pendulum(&["plot", "curves", out.join("curves.csv").to_str().unwrap(), "--out", png.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "step,x\n1,2\n").unwrap();
+    let o = pendulum(&["plot", "curves", bad.to_str().unwrap(), "--out", png.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("bad.csv:1: no column 'train_return'"), "{}", text(&o));
+    // the real Rerun CLI reads the file back
+    if !crate::tools::require(crate::tools::Tool::RerunSdk, "train::the_curves_stream_to_rerun_and_plot_as_png") {
+        return;
+    }
+    let rerun = crate::tools::rerun_python_path().with_file_name("rerun");
+    let v = Command::new(&rerun).args(["rrd", "print", rrd.to_str().unwrap()]).output().unwrap();
+    assert!(v.status.success(), "rerun rrd print:\n{}", text(&v));
+    assert!(String::from_utf8_lossy(&v.stdout).contains("eval/return"), "{}", text(&v));
+}

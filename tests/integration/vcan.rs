@@ -29,7 +29,7 @@ fn socketcan_path_inside_the_vcan_vm() {
     let text = format!("{}\n{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     println!("{text}");
     assert!(out.status.success(), "tests inside the VM failed:\n{text}");
-    assert!(text.contains("5 passed"), "all inner tests ran:\n{text}");
+    assert!(text.contains("6 passed"), "all inner tests ran:\n{text}");
 }
 
 fn bin() -> String {
@@ -228,4 +228,79 @@ fn inside_vm_sigkill_leaves_the_last_command_unless_the_firmware_times_out() {
     let with = held("100");
     println!("kill -9, 100 ms firmware timeout: {with}");
     assert!(with.contains("kp 0.000 kd 0.000 τ 0.0000"), "the firmware's own timeout zeroed it: {with}");
+}
+
+/// The gamepad end to end with a real kernel input device: a virtual pad made through uinput
+/// (the VM loads `uinput` and `evdev`) moved by the test while a `run` session on the
+/// emulated motor follows the stick over SocketCAN; unplugging the pad (destroying the uinput
+/// device) ends the session at once with zero torque, the motor disabled and the device named.
+#[test]
+#[ignore = "runs inside the vcan VM (see socketcan_path_inside_the_vcan_vm)"]
+fn inside_vm_gamepad_drives_the_motor_and_its_unplugging_stops_it() {
+    use evdev::uinput::VirtualDevice;
+    use evdev::{AbsInfo, AbsoluteAxisCode, AbsoluteAxisEvent, AttributeSet, KeyCode, UinputAbsSetup};
+    let mut keys = AttributeSet::<KeyCode>::new();
+    for k in [KeyCode::BTN_TL, KeyCode::BTN_TR, KeyCode::BTN_SOUTH] {
+        keys.insert(k);
+    }
+    let axis = UinputAbsSetup::new(AbsoluteAxisCode::ABS_X, AbsInfo::new(0, -32768, 32767, 16, 128, 0));
+    let mut pad = VirtualDevice::builder()
+        .unwrap()
+        .name("Pendulum Test Pad")
+        .with_keys(&keys)
+        .unwrap()
+        .with_absolute_axis(&axis)
+        .unwrap()
+        .build()
+        .unwrap();
+    let node = pad.enumerate_dev_nodes_blocking().unwrap().find_map(Result::ok).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let preset = dir.path().join("pad.toml");
+    std::fs::write(&preset, format!("kind = \"gamepad\"\ndevice = \"{}\"\ntorque_limit_nm = 0.8\n", node.display()))
+        .unwrap();
+    let (json, csv) = (dir.path().join("s.json"), dir.path().join("s.csv"));
+    let vm = virtual_motor(&[]);
+    let child = Command::new(bin())
+        .args(["run", "--controller", preset.to_str().unwrap(), "--duration", "30"])
+        .args(["--json", json.to_str().unwrap(), "--csv", csv.to_str().unwrap()])
+        .args(CAN_PROFILE)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stick =
+        |pad: &mut VirtualDevice, v: i32| pad.emit(&[*AbsoluteAxisEvent::new(AbsoluteAxisCode::ABS_X, v)]).unwrap();
+    std::thread::sleep(Duration::from_millis(2500)); // pre-flight, arm, start
+    stick(&mut pad, 32767); // full right: +0.8 N·m
+    std::thread::sleep(Duration::from_millis(700));
+    stick(&mut pad, -16384); // half left (outside the dead zone)
+    std::thread::sleep(Duration::from_millis(700));
+    drop(pad); // unplugged
+    let out = child.wait_with_output().unwrap();
+    let log = stop_emulator(vm);
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    assert_eq!(s["fault"], "controller_error", "{s}");
+    let failure = s["controller_failure"].as_str().unwrap_or_default().to_string();
+    assert!(failure.contains("Pendulum Test Pad"), "the device is named: {failure}");
+    assert_eq!(s["motor_disabled"], true, "{s}");
+    assert_eq!(s["last_command_torque_nm"], 0.0, "{s}");
+    assert!(log.contains("motor mode off") && log.contains("τ 0.00"), "{log}");
+    // the commanded torque followed the stick: +0.8, then −0.8·(0.5 − 0.05)/0.95 ≈ −0.379
+    let rows: Vec<(String, f64)> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (c[10].to_string(), c[6].parse().unwrap())
+        })
+        .collect();
+    let running: Vec<f64> = rows.iter().filter(|(st, _)| st == "running").map(|(_, t)| *t).collect();
+    let near = |x: f64| running.iter().filter(|t| (*t - x).abs() < 0.01).count();
+    assert!(near(0.8) > 50, "full stick: +0.8 N·m for ~0.7 s ({} samples)", near(0.8));
+    let half = -0.8 * (16384.0 / 32767.5 - 0.05) / 0.95;
+    assert!(near(half) > 50, "half stick: {half:.3} N·m ({} samples)", near(half));
+    assert!(running.iter().all(|t| t.abs() <= 0.8 + 1e-9), "never beyond the preset's 0.8 N·m");
 }

@@ -6,6 +6,7 @@
 //! binary ([`backend`] registers it as "sans-serif"): no fontconfig, no system font.
 
 pub mod bench;
+pub mod curves;
 pub mod policy;
 pub mod roa;
 pub mod run;
