@@ -15,7 +15,7 @@ use std::path::{Component, Path, PathBuf};
 pub const BUNDLE_ROOT: &str = "<bundled>";
 
 /// `(repository path, contents)` of every bundled file.
-pub const FILES: [(&str, &str); 58] = [
+pub const FILES: [(&str, &str); 60] = [
     ("controllers/energy-shaping-lqr.toml", include_str!("../controllers/energy-shaping-lqr.toml")),
     ("controllers/energy-shaping-near-lqr.toml", include_str!("../controllers/energy-shaping-near-lqr.toml")),
     ("controllers/energy-shaping-roa-lqr.toml", include_str!("../controllers/energy-shaping-roa-lqr.toml")),
@@ -43,6 +43,8 @@ pub const FILES: [(&str, &str); 58] = [
     ("controllers/sysid-excitation.toml", include_str!("../controllers/sysid-excitation.toml")),
     ("controllers/sac-reference.toml", include_str!("../controllers/sac-reference.toml")),
     ("controllers/sac.toml", include_str!("../controllers/sac.toml")),
+    ("controllers/sac-lqr.toml", include_str!("../controllers/sac-lqr.toml")),
+    ("controllers/ddpg-lqr.toml", include_str!("../controllers/ddpg-lqr.toml")),
     ("controllers/gamepad.toml", include_str!("../controllers/gamepad.toml")),
     ("controllers/ddpg.toml", include_str!("../controllers/ddpg.toml")),
     ("planners/train/sac.toml", include_str!("../planners/train/sac.toml")),

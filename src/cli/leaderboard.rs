@@ -23,7 +23,7 @@ use crate::analysis::progress::Progress;
 use crate::analysis::{BenchConfig, run_benchmark};
 use crate::config::{Override, Profile};
 use crate::controllers::build::{list_presets, resolve_preset};
-use crate::controllers::preset::{Preset, PresetSpec};
+use crate::controllers::preset::{Kind, Preset, PresetSpec};
 use crate::plant::{Scheme, State};
 use crate::sim::{NoHooks, SimSpec, simulate};
 use crate::traj::{Trajectory, write_csv};
@@ -86,6 +86,14 @@ fn preset_names(given: &[String], all: bool) -> Vec<String> {
     let stem = |p: &Path| p.file_stem().map(|s| s.to_string_lossy().into_owned());
     let names: Vec<String> = list_presets().iter().filter_map(|p| stem(p)).collect();
     if all {
+        // teleoperation needs an operator (and a device): not an entry of an automatic ranking
+        let operated = |n: &String| {
+            resolve_preset(n, None).ok().and_then(|p| Preset::load(&p).ok()).is_some_and(|p| p.kind == Kind::Gamepad)
+        };
+        let (skipped, names): (Vec<String>, Vec<String>) = names.into_iter().partition(operated);
+        if !skipped.is_empty() {
+            eprintln!("leaderboard --all: left out {} (operated by hand)", skipped.join(", "));
+        }
         return names;
     }
     let entries: Vec<String> = names.into_iter().filter(|n| n.starts_with(LEADERBOARD_PREFIX)).collect();
