@@ -238,8 +238,10 @@ pub fn run(a: &TrainArgs) -> Result<ExitCode, CliError> {
         Algorithm::Sac => PolicyAlgorithm::Sac,
         Algorithm::Ddpg => PolicyAlgorithm::Ddpg,
     };
-    let o = match outcome {
-        Ok(o) => o,
+    let (o, stopped) = match outcome {
+        Ok(o) => (o, false),
+        // Ctrl-C/SIGTERM: what was learned so far is written all the same, and the record says so
+        Err(crate::rl::run::TrainError::Stopped(o)) => (*o, true),
         Err(e) => {
             eprintln!("{e}; the last evaluation's policy is in {}", a.out.join("latest.safetensors").display());
             return Ok(ExitCode::from(1));
@@ -252,7 +254,7 @@ pub fn run(a: &TrainArgs) -> Result<ExitCode, CliError> {
     save("final.safetensors", &o.last, o.steps)?;
     let wall = t0.elapsed().as_secs_f64();
     let summary = format!(
-        "# pendulum train: the run's record\ncommand = {command:?}\npreset = {:?}\nseed = {}\nsteps = {}\nwall_s = {wall:.1}\nbest_step = {}\npassed_at = {}\n\n# the preset as read\n{}",
+        "# pendulum train: the run's record\ncommand = {command:?}\npreset = {:?}\nseed = {}\nsteps = {}\nstopped_by_signal = {stopped}\nwall_s = {wall:.1}\nbest_step = {}\npassed_at = {}\n\n# the preset as read\n{}",
         path.display().to_string(),
         s.seed,
         o.steps,
@@ -261,6 +263,15 @@ pub fn run(a: &TrainArgs) -> Result<ExitCode, CliError> {
         text.text.lines().map(|l| format!("# {l}")).collect::<Vec<_>>().join("\n")
     );
     write_file(&a.out.join("run.toml"), &summary)?;
+    if stopped {
+        eprintln!(
+            "stopped at step {}: best ({}), final and run.toml written to {}",
+            o.steps,
+            o.best_step,
+            a.out.display()
+        );
+        return Ok(ExitCode::from(1));
+    }
     println!(
         "trained {} steps in {wall:.1} s; validation {}; best evaluation at step {} → {}",
         o.steps,

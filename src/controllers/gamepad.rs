@@ -11,7 +11,9 @@
 //! device that is gone (unplugged, a read error, the reader's end) fails the control call at once
 //! (`ControlError::InputLost`, naming the device and the reason), so the session stops the motor
 //! (zero torque, disable) and records why; the last stick value is never used. The optional
-//! e-stop button fails it the same way. The swing-up time is recorded by the session for every
+//! e-stop button fails it the same way. The stick gives torque only once it has been seen in
+//! its dead zone since the start (a thumb resting on it, or a trigger axis mapped by mistake,
+//! which rests at −1, gives none). The swing-up time is recorded by the session for every
 //! controller (`LoopStats::swingup_time_s`, the reference's criterion).
 
 use super::lqr::Lqr;
@@ -32,12 +34,14 @@ pub struct Gamepad {
     lqr: Lqr,
     limit: TorqueLimit,
     max_vel_rad_s: f64,
+    /// Whether the stick has been centred since the last reset.
+    centred: bool,
 }
 
 impl Gamepad {
     /// Drive with `pad`, hand over to `lqr`, cut off above `max_vel_rad_s`.
     pub fn new(pad: Arc<GamepadShared>, lqr: Lqr, limit: TorqueLimit, max_vel_rad_s: f64) -> Self {
-        Self { pad, lqr, limit, max_vel_rad_s }
+        Self { pad, lqr, limit, max_vel_rad_s, centred: false }
     }
 
     /// The shared state (for the console).
@@ -52,27 +56,32 @@ impl Controller for Gamepad {
     }
     fn reset(&mut self, x0: &State) {
         self.lqr.reset(x0);
+        self.centred = false;
     }
     fn set_goal(&mut self, goal: &State) {
         self.lqr.set_goal(goal);
     }
     fn control(&mut self, m: &Measurement) -> Result<Output, ControlError> {
         check_measurement(m)?;
-        if !self.pad.connected() {
+        let Some((stick, buttons)) = self.pad.read_live() else {
             let why = self.pad.error().unwrap_or_else(|| "not connected".into());
             return Err(ControlError::InputLost {
                 controller: "gamepad",
                 reason: format!("{}: {why}", self.pad.snapshot().name),
             });
-        }
-        if self.pad.pressed(Button::Estop) {
+        };
+        let held = |b: Button| buttons & b.bit() != 0;
+        if held(Button::Estop) {
             return Err(ControlError::InputLost {
                 controller: "gamepad",
                 reason: "the gamepad's e-stop button was pressed".into(),
             });
         }
-        let mut u = self.pad.stick() * self.limit.nm();
-        if self.pad.pressed(Button::TakeOverA) && self.pad.pressed(Button::TakeOverB) {
+        // the stick acts only once it has been seen centred since the start: a resting thumb or
+        // a trigger mapped by mistake (resting at −1) gives no torque
+        self.centred |= stick == 0.0;
+        let mut u = if self.centred { stick * self.limit.nm() } else { 0.0 };
+        if held(Button::TakeOverA) && held(Button::TakeOverB) {
             u = self.lqr.control(m)?.torque_nm.unwrap_or(0.0);
         }
         if m.vel_rad_s.abs() > self.max_vel_rad_s {
@@ -97,12 +106,20 @@ mod tests {
     const RANGE: AxisRange = AxisRange { min: -32768, max: 32767 };
 
     fn setup() -> (Gamepad, Arc<GamepadShared>, GamepadMapping) {
+        let pad = Arc::new(GamepadShared::new("test pad"));
+        pad.set_connected(true);
+        setup_with(pad)
+    }
+
+    /// A controller on `pad`, reset and shown a centred stick.
+    fn setup_with(pad: Arc<GamepadShared>) -> (Gamepad, Arc<GamepadShared>, GamepadMapping) {
         let p = PendulumParams::new(0.57288, 0.5, 0.1, 0.0, 9.81, None);
         let limit = TorqueLimit::new(1.0);
         let lqr = Lqr::new(p, limit, LqrWeights { q_diag: [10.0, 1.0], r: 1.0, rho: None, clip: false }).expect("lqr");
-        let pad = Arc::new(GamepadShared::new("test pad"));
-        pad.set_connected(true);
-        (Gamepad::new(Arc::clone(&pad), lqr, limit, MAX_VEL_RAD_S), pad, GamepadMapping::default())
+        let mut c = Gamepad::new(Arc::clone(&pad), lqr, limit, MAX_VEL_RAD_S);
+        c.reset(&State::DOWN);
+        c.control(&at(0.0, 0.0)).expect("connected"); // the stick is seen centred
+        (c, pad, GamepadMapping::default())
     }
 
     fn at(pos: f64, vel: f64) -> Measurement {
@@ -116,7 +133,15 @@ mod tests {
     #[test]
     fn the_stick_drives_the_torque_and_a_held_stick_stays_valid() {
         let (mut c, pad, m) = setup();
+        // off centre from the start: no torque until it has been centred once
         m.apply(&AbsoluteAxisEvent::new(AbsoluteAxisCode::ABS_X, 32767), RANGE, &pad);
+        let mut fresh = Gamepad::new(std::sync::Arc::clone(&pad), c.lqr.clone(), TorqueLimit::new(1.0), MAX_VEL_RAD_S);
+        fresh.reset(&State::DOWN);
+        assert_eq!(tau(&mut fresh, at(0.0, 0.0)), 0.0, "off centre at the start");
+        m.apply(&AbsoluteAxisEvent::new(AbsoluteAxisCode::ABS_X, 0), RANGE, &pad);
+        assert_eq!(tau(&mut fresh, at(0.0, 0.0)), 0.0);
+        m.apply(&AbsoluteAxisEvent::new(AbsoluteAxisCode::ABS_X, 32767), RANGE, &pad);
+        assert_eq!(tau(&mut fresh, at(0.0, 0.0)), 1.0, "centred once: it acts");
         assert_eq!(tau(&mut c, at(0.0, 0.0)), 1.0);
         m.apply(&AbsoluteAxisEvent::new(AbsoluteAxisCode::ABS_X, -16384), RANGE, &pad);
         let want = m.normalise(-16384, RANGE);

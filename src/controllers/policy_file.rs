@@ -94,10 +94,15 @@ fn load_sb3_zip(p: &str, bytes: Vec<u8>) -> Result<LoadedPolicy, PolicyError> {
         .read_to_end(&mut pth)
         .map_err(|e| file_err(e.to_string()))?;
     // pytorch-reader reads a checkpoint's tensors from a file: a private temporary copy
-    let tmp = std::env::temp_dir().join(format!("pendulum-policy-{}-{:p}.pth", std::process::id(), &pth));
-    std::fs::write(&tmp, &pth).map_err(|e| file_err(format!("temporary copy: {e}")))?;
-    let reader = pytorch_reader::PytorchReader::new(&tmp);
-    let _ = std::fs::remove_file(&tmp);
+    // (created exclusively with a random name, mode 0600; removed when dropped)
+    let mut tmp = tempfile::Builder::new()
+        .prefix("pendulum-policy-")
+        .suffix(".pth")
+        .tempfile()
+        .map_err(|e| file_err(format!("temporary copy: {e}")))?;
+    std::io::Write::write_all(&mut tmp, &pth).map_err(|e| file_err(format!("temporary copy: {e}")))?;
+    let reader = pytorch_reader::PytorchReader::new(tmp.path());
+    drop(tmp);
     let reader = reader.map_err(|e| file_err(format!("policy.pth: {e}")))?;
     let tensor = |name: &str| -> Result<(Vec<usize>, Vec<f32>), PolicyError> {
         let terr = |msg: String| PolicyError::Tensor { path: p.to_string(), tensor: name.to_string(), msg };

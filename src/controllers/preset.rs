@@ -451,10 +451,26 @@ fn gamepad_spec(loc: &Loc<'_>, raw: &RawPreset) -> Result<PresetSpec, ConfigErro
             [parse(a)?, parse(b)?]
         }
     };
+    let estop = raw.estop_button.as_ref().map(|f| button("estop_button", f)).transpose()?;
+    if take_over[0] == take_over[1]
+        && let Some(f) = &raw.take_over
+    {
+        return Err(invalid(loc, "take_over", f, "names one button twice (accepted: two different buttons)".into()));
+    }
+    if let (Some(e), Some(f)) = (estop, &raw.estop_button)
+        && take_over.contains(&e)
+    {
+        return Err(invalid(
+            loc,
+            "estop_button",
+            f,
+            "is also a take-over button (accepted: a button of its own)".into(),
+        ));
+    }
     let mapping = crate::input::GamepadMapping {
         axis,
         take_over,
-        estop: raw.estop_button.as_ref().map(|f| button("estop_button", f)).transpose()?,
+        estop,
         dead_zone: raw
             .dead_zone
             .as_ref()

@@ -1,7 +1,10 @@
 //! Finding and opening the gamepad (`evdev`), and the reader thread.
 //!
 //! `device` is a path (`/dev/input/eventN`, `/dev/input/by-id/…`), a device name as the kernel
-//! reports it (`evtest` lists them), or absent: the first device with the mapped axis. The
+//! reports it (`evtest` lists them), or absent: the one gamepad-like device with the mapped axis
+//! and buttons — it has a gamepad or joystick button (`BTN_SOUTH`, `BTN_TRIGGER`) and the
+//! take-over buttons, and is not a touch, pointer or accelerometer device (a touchpad or a pad's
+//! motion-sensor node also has `ABS_X`). More than one candidate is refused, listing them. The
 //! reader runs on a thread named `gamepad`, off the control thread: it polls the device
 //! (non-blocking, every 2 ms), applies each event to the shared state, and marks the device
 //! lost at once when a read fails (unplugged: ENODEV) or when the thread ends for any reason
@@ -47,6 +50,26 @@ pub enum GamepadError {
         /// The axes it has.
         axes: String,
     },
+    /// More than one gamepad-like device: the preset must name one.
+    #[error("more than one gamepad could be meant ({found}); name one with the preset key `device` (a path or a name)")]
+    Ambiguous {
+        /// The candidates, `path "name"`.
+        found: String,
+    },
+    /// The axis cannot move (its range is a single value).
+    #[error("{path} (\"{name}\"): axis {axis} has the empty range [{min}, {max}]")]
+    DegenerateAxis {
+        /// The device.
+        path: String,
+        /// Its name.
+        name: String,
+        /// The axis.
+        axis: String,
+        /// Its minimum.
+        min: i32,
+        /// Its maximum.
+        max: i32,
+    },
     /// Another I/O failure.
     #[error("{path}: {source}")]
     Io {
@@ -59,6 +82,18 @@ pub enum GamepadError {
 
 fn has_axis(d: &evdev::Device, m: &GamepadMapping) -> bool {
     d.supported_absolute_axes().is_some_and(|a| a.contains(m.axis))
+}
+
+/// A gamepad or joystick with the mapping's axis and buttons, not a touch, pointer or
+/// motion-sensor device.
+fn is_gamepad_like(d: &evdev::Device, m: &GamepadMapping) -> bool {
+    use evdev::{KeyCode, PropType};
+    let Some(keys) = d.supported_keys() else { return false };
+    let pad_button = keys.contains(KeyCode::BTN_SOUTH) || keys.contains(KeyCode::BTN_TRIGGER);
+    let sensor = d.properties().contains(PropType::ACCELEROMETER)
+        || d.properties().contains(PropType::POINTER)
+        || keys.contains(KeyCode::BTN_TOUCH);
+    has_axis(d, m) && pad_button && !sensor && m.take_over.iter().all(|k| keys.contains(*k))
 }
 
 fn open_path(p: &Path) -> Result<evdev::Device, GamepadError> {
@@ -77,16 +112,28 @@ fn find(device: Option<&str>, m: &GamepadMapping) -> Result<(PathBuf, evdev::Dev
         let p = PathBuf::from(p);
         return Ok((p.clone(), open_path(&p)?));
     }
-    let all: Vec<(PathBuf, evdev::Device)> = evdev::enumerate().collect();
-    let found = || {
+    let mut all: Vec<(PathBuf, evdev::Device)> = evdev::enumerate().collect();
+    all.sort_by(|a, b| a.0.cmp(&b.0));
+    let list = |v: &[&(PathBuf, evdev::Device)]| {
         let v: Vec<String> =
-            all.iter().map(|(p, d)| format!("{} \"{}\"", p.display(), d.name().unwrap_or("?"))).collect();
+            v.iter().map(|(p, d)| format!("{} \"{}\"", p.display(), d.name().unwrap_or("?"))).collect();
         if v.is_empty() { "none".to_string() } else { v.join(", ") }
     };
-    let pick = all.iter().position(|(_, d)| match device {
-        Some(name) => d.name() == Some(name),
-        None => has_axis(d, m),
-    });
+    let found = || list(&all.iter().collect::<Vec<_>>());
+    let candidates: Vec<usize> = all
+        .iter()
+        .enumerate()
+        .filter(|(_, (_, d))| match device {
+            Some(name) => d.name() == Some(name),
+            None => is_gamepad_like(d, m),
+        })
+        .map(|(i, _)| i)
+        .collect();
+    if device.is_none() && candidates.len() > 1 {
+        let c: Vec<&(PathBuf, evdev::Device)> = candidates.iter().map(|i| &all[*i]).collect();
+        return Err(GamepadError::Ambiguous { found: list(&c) });
+    }
+    let pick = candidates.first().copied();
     match pick {
         Some(i) => Ok(all.into_iter().nth(i).expect("the index exists")),
         None => {
@@ -99,7 +146,7 @@ fn find(device: Option<&str>, m: &GamepadMapping) -> Result<(PathBuf, evdev::Dev
             }
             let wanted = match device {
                 Some(n) => format!("named \"{n}\""),
-                None => format!("with axis {:?}", m.axis),
+                None => format!("with axis {:?} and buttons {:?}", m.axis, m.take_over),
             };
             Err(GamepadError::NotFound { wanted, found: found() })
         }
@@ -133,7 +180,23 @@ pub fn open_gamepad(device: Option<&str>, mapping: &GamepadMapping) -> Result<Ar
         let axes: Vec<String> = absinfo.iter().map(|(c, _)| format!("{c:?}")).collect();
         return Err(GamepadError::NoAxis { path: p, name, axis: format!("{:?}", mapping.axis), axes: axes.join(", ") });
     };
-    let range = AxisRange { min: info.minimum(), max: info.maximum() };
+    let (lo, hi) = (info.minimum(), info.maximum());
+    if lo == hi {
+        return Err(GamepadError::DegenerateAxis {
+            path: p,
+            name,
+            axis: format!("{:?}", mapping.axis),
+            min: lo,
+            max: hi,
+        });
+    }
+    // a range reported upside down reads as the same range, inverted
+    let mut mapping = mapping.clone();
+    if lo > hi {
+        mapping.invert = !mapping.invert;
+    }
+    let range = AxisRange { min: lo.min(hi), max: lo.max(hi) };
+    let mapping = &mapping;
     let shared = Arc::new(GamepadShared::new(&format!("{name} ({p})")));
     shared.set_stick(mapping.normalise(info.value(), range));
     if let Ok(keys) = dev.get_key_state() {
@@ -158,7 +221,7 @@ pub fn open_gamepad(device: Option<&str>, mapping: &GamepadMapping) -> Result<Ar
                             m.apply(&ev, range, &s);
                         }
                     }
-                    Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {}
+                    Err(e) if matches!(e.kind(), std::io::ErrorKind::WouldBlock | std::io::ErrorKind::Interrupted) => {}
                     Err(e) => {
                         s.lose(format!("read error: {e}"));
                         return;

@@ -72,14 +72,21 @@ impl GamepadMapping {
                 shared.set_stick(self.normalise(value, range))
             }
             EventSummary::Key(_, code, value) => {
+                use super::state::Button;
                 let pressed = value != 0;
-                if code == self.take_over[0] {
-                    shared.set_button(super::state::Button::TakeOverA, pressed);
-                } else if code == self.take_over[1] {
-                    shared.set_button(super::state::Button::TakeOverB, pressed);
-                } else if Some(code) == self.estop {
-                    shared.set_button(super::state::Button::Estop, pressed);
-                } else {
+                let mapped = [
+                    (Some(self.take_over[0]), Button::TakeOverA),
+                    (Some(self.take_over[1]), Button::TakeOverB),
+                    (self.estop, Button::Estop),
+                ];
+                let mut any = false;
+                for (k, b) in mapped {
+                    if k == Some(code) {
+                        shared.set_button(b, pressed);
+                        any = true;
+                    }
+                }
+                if !any {
                     return;
                 }
             }

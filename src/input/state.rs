@@ -21,7 +21,8 @@ pub enum Button {
 }
 
 impl Button {
-    fn bit(self) -> u32 {
+    /// Its bit in the button mask of [`GamepadShared::read_live`].
+    pub fn bit(self) -> u32 {
         match self {
             Self::TakeOverA => 1,
             Self::TakeOverB => 2,
@@ -101,12 +102,22 @@ impl GamepadShared {
 
     /// Mark the device lost, with the reason; the stick and buttons are released.
     pub fn lose(&self, why: String) {
-        self.connected.store(false, Ordering::Release);
-        self.set_stick(0.0);
-        self.buttons.store(0, Ordering::Release);
+        // the reason first, so that whoever sees `connected == false` finds it
         if let Ok(mut e) = self.error.lock() {
             e.get_or_insert(why);
         }
+        self.connected.store(false, Ordering::SeqCst);
+        self.set_stick(0.0);
+        self.buttons.store(0, Ordering::SeqCst);
+    }
+
+    /// The stick and the buttons if the device was connected after they were read (they are
+    /// loaded first, then liveness: a `true` proves the values were read before any loss).
+    #[inline]
+    pub fn read_live(&self) -> Option<(f64, u32)> {
+        let stick = f64::from_bits(self.stick_bits.load(Ordering::SeqCst));
+        let buttons = self.buttons.load(Ordering::SeqCst);
+        self.connected.load(Ordering::SeqCst).then_some((stick, buttons))
     }
 
     /// Whether the device is there and being read.

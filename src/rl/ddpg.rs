@@ -238,7 +238,14 @@ pub fn train_ddpg(
         let mut ret = 0.0;
         for _ in 0..s.env.max_steps {
             if stop() {
-                return Err(TrainError::Stopped(step));
+                return Err(TrainError::Stopped(Box::new(Outcome {
+                    curve,
+                    best,
+                    best_step,
+                    last: agent.policy(),
+                    passed_at: None,
+                    steps: step,
+                })));
             }
             noise += OU_THETA * (0.0 - noise) * OU_DT + OU_SIGMA * OU_DT.sqrt() * rng.randn();
             let a = agent.act(&obs[..w]) + noise as f32;
@@ -258,7 +265,7 @@ pub fn train_ddpg(
         }
         returns.push(ret);
         if step >= next_eval || step >= s.steps {
-            next_eval += s.eval_every;
+            next_eval = (step / s.eval_every + 1) * s.eval_every;
             if !agent.is_finite() {
                 return Err(TrainError::Diverged(step));
             }

@@ -154,10 +154,10 @@ impl PendulumEnv {
         let v = x.omega_rad_s.clamp(-VEL_BOUND_RAD_S, VEL_BOUND_RAD_S) as f32;
         match self.s.representation {
             StateRepresentation::Two => {
-                let th = x.theta_rad as f32;
-                // numpy's float32 arithmetic: (θ + 6π) % 12π − 6π
-                let six_pi = (6.0 * PI) as f32;
-                [(th + six_pi).rem_euclid(2.0 * six_pi) - six_pi, v, 0.0]
+                // θ is stored as float32 first, then wrapped with Python floats (numpy 1.x
+                // promotes the scalar to float64 and rounds once on the way back)
+                let th = f64::from(x.theta_rad as f32);
+                [((th + 6.0 * PI).rem_euclid(12.0 * PI) - 6.0 * PI) as f32, v, 0.0]
             }
             StateRepresentation::Three => [x.theta_rad.cos() as f32, x.theta_rad.sin() as f32, v],
         }

@@ -93,8 +93,8 @@ pub enum TrainError {
     #[error("training diverged at step {0}: a weight is not finite (lower agent.learning_rate)")]
     Diverged(usize),
     /// The caller stopped it (Ctrl-C); the outcome so far is kept.
-    #[error("stopped at step {0}")]
-    Stopped(usize),
+    #[error("stopped at step {}", .0.steps)]
+    Stopped(Box<Outcome>),
 }
 
 /// Evaluate `policy` deterministically.
@@ -157,7 +157,14 @@ pub fn train_sac(
     let mut step = 0;
     while step < s.steps {
         if stop() {
-            return Err(TrainError::Stopped(step));
+            return Err(TrainError::Stopped(Box::new(Outcome {
+                curve,
+                best,
+                best_step,
+                last: agent.policy(),
+                passed_at: None,
+                steps: step,
+            })));
         }
         let a =
             if step < s.agent.learning_starts { (rng.rand() * 2.0 - 1.0) as f32 } else { agent.act(&obs[..w], false) };
@@ -170,7 +177,8 @@ pub fn train_sac(
             episode_return = 0.0;
             obs = env.reset(s.env.random_init, &mut rng);
         }
-        if step >= s.agent.learning_starts && replay.len() >= s.agent.batch_size {
+        // SB3 samples with replacement from whatever the buffer holds once learning starts
+        if step >= s.agent.learning_starts && !replay.is_empty() {
             let b = replay.sample(s.agent.batch_size, &mut rng);
             let st = agent.update(&b);
             updates += 1;
@@ -216,7 +224,11 @@ pub fn train_sac(
             }
             on_row(&row, &policy);
             curve.push(row);
-            if eval.passed {
+            let stop_now = match s.reward_threshold {
+                Some(t) => eval.mean_return > t,
+                None => eval.passed,
+            };
+            if stop_now {
                 passed_at = Some(step);
                 (best, best_step) = (policy, step);
                 break;

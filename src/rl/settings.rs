@@ -70,6 +70,7 @@ struct RawRun {
     eval_every: Option<Field<i64>>,
     eval_episodes: Option<Field<i64>>,
     eval_init: Option<Field<String>>,
+    reward_threshold: Option<Field<f64>>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -108,6 +109,9 @@ pub struct TrainSettings {
     pub eval_episodes: usize,
     /// How evaluation episodes start.
     pub eval_init: RandomInit,
+    /// SAC: stop when the mean evaluation return exceeds this (SB3's
+    /// `StopTrainingOnRewardThreshold`, the reference's 1000); `None`: the validation criterion.
+    pub reward_threshold: Option<f64>,
 }
 
 struct Loc<'a>(&'a SourceText);
@@ -175,7 +179,9 @@ impl TrainSettings {
         let inits: Vec<&str> = RandomInit::NAMES.iter().map(|(n, _)| *n).collect();
         let random_init = choose("environment.random_init", &e.random_init, &inits)?
             .and_then(|n| RandomInit::from_name(&n))
-            .unwrap_or(RandomInit::Everywhere);
+            // the reference's DDPG trainer resets "everywhere"; SB3 calls its SAC env's reset()
+            // without arguments, whose default is start_vicinity whatever random_init says
+            .unwrap_or(if sac { RandomInit::StartVicinity } else { RandomInit::Everywhere });
         let representation = match &e.state_representation {
             None => StateRepresentation::Two,
             Some(f) => StateRepresentation::from_int(*f.get_ref())
@@ -258,7 +264,36 @@ impl TrainSettings {
         let r = &raw.run;
         let eval_init = choose("run.eval_init", &r.eval_init, &inits)?
             .and_then(|n| RandomInit::from_name(&n))
-            .unwrap_or(RandomInit::Rest);
+            .unwrap_or(RandomInit::StartVicinity);
+        if !sac && let Some(f) = &r.eval_init {
+            return Err(invalid(
+                &loc,
+                "run.eval_init",
+                f,
+                "is SAC's (DDPG validates from rest and its vicinity, as the reference)".into(),
+            ));
+        }
+        if !sac && let Some(f) = &r.reward_threshold {
+            return Err(invalid(
+                &loc,
+                "run.reward_threshold",
+                f,
+                "is SAC's (DDPG stops on the validation criterion)".into(),
+            ));
+        }
+        if !sac && let Some(f) = &a.learning_starts {
+            return Err(invalid(
+                &loc,
+                "agent.learning_starts",
+                f,
+                "is SAC's (DDPG learns once the buffer holds a batch)".into(),
+            ));
+        }
+        let reward_threshold = r
+            .reward_threshold
+            .as_ref()
+            .map(|f| number(&loc, "run.reward_threshold", f, Bound::Unbounded, Bound::Unbounded, ""))
+            .transpose()?;
         Ok(Self {
             algorithm,
             description: raw.description.map_or_else(String::new, |d| d.into_inner()),
@@ -269,6 +304,7 @@ impl TrainSettings {
             eval_every: int("run.eval_every", &r.eval_every, 10_000, 1, 100_000_000)?,
             eval_episodes: int("run.eval_episodes", &r.eval_episodes, 20, 1, 10_000)?,
             eval_init,
+            reward_threshold,
         })
     }
 }

@@ -61,6 +61,8 @@ fn bad_gamepad_keys_are_named_with_their_line() {
         ("kind = \"gamepad\"\ntake_over = [\"BTN_TL\", \"FOO\"]\n", "names 'FOO', not an input button"),
         ("kind = \"gamepad\"\nestop_button = \"ABS_X\"\n", "'estop_button' = \"ABS_X\" is not an input button"),
         ("kind = \"gamepad\"\ndead_zone = 1.0\n", "'dead_zone' = 1.0"),
+        ("kind = \"gamepad\"\ntake_over = [\"BTN_TL\", \"BTN_TL\"]\n", "names one button twice"),
+        ("kind = \"gamepad\"\nestop_button = \"BTN_TR\"\n", "is also a take-over button"),
         ("kind = \"gamepad\"\ndevice = \" \"\n", "'device' = \" \" is empty"),
         ("kind = \"gamepad\"\nmodel = \"x\"\n", "'model' = … is not used by kind 'gamepad'"),
         ("kind = \"lqr\"\ndevice = \"/dev/input/event3\"\n", "'device' = … is not used by kind 'lqr'"),

@@ -30,7 +30,9 @@ fn short_seeded_training_runs_are_reproducible_and_write_loadable_policies() {
     let dir = tempfile::tempdir().unwrap();
     for (learner, extra) in [("sac", ""), ("ddpg", "algorithm = \"ddpg\"\n")] {
         let preset = dir.path().join(format!("{learner}.toml"));
-        std::fs::write(&preset, format!("{extra}{TINY}")).unwrap();
+        // learning_starts is SAC's: the DDPG preset leaves it out
+        let body = if learner == "ddpg" { TINY.replace("learning_starts = 50\n", "") } else { TINY.to_string() };
+        std::fs::write(&preset, format!("{extra}{body}")).unwrap();
         let run = |out: &str| {
             let out = dir.path().join(out);
             let o = pendulum(&["train", learner, preset.to_str().unwrap(), "--out", out.to_str().unwrap()]);

@@ -255,6 +255,46 @@ fn inside_vm_gamepad_drives_the_motor_and_its_unplugging_stops_it() {
         .unwrap();
     let node = pad.enumerate_dev_nodes_blocking().unwrap().find_map(Result::ok).unwrap();
     let dir = tempfile::tempdir().unwrap();
+    // auto-selection: a touch device with ABS_X is not taken for a gamepad; a second pad is
+    // ambiguous and refused before arming
+    let mut touch_keys = AttributeSet::<KeyCode>::new();
+    touch_keys.insert(KeyCode::BTN_TOUCH);
+    let mut touch = VirtualDevice::builder()
+        .unwrap()
+        .name("Pendulum Test Touchpad")
+        .with_keys(&touch_keys)
+        .unwrap()
+        .with_absolute_axis(&UinputAbsSetup::new(AbsoluteAxisCode::ABS_X, AbsInfo::new(500, 0, 1000, 0, 0, 0)))
+        .unwrap()
+        .build()
+        .unwrap();
+    let auto = dir.path().join("auto.toml");
+    std::fs::write(&auto, "kind = \"gamepad\"\n").unwrap();
+    touch.enumerate_dev_nodes_blocking().unwrap().find_map(Result::ok).unwrap(); // its node is there
+    let o = Command::new(bin())
+        .args(["run", "--controller", auto.to_str().unwrap(), "--duration", "0.3", "--fast"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "auto picks the pad, not the touchpad: {}", String::from_utf8_lossy(&o.stderr));
+    let mut second = VirtualDevice::builder()
+        .unwrap()
+        .name("Pendulum Second Pad")
+        .with_keys(&keys)
+        .unwrap()
+        .with_absolute_axis(&axis)
+        .unwrap()
+        .build()
+        .unwrap();
+    second.enumerate_dev_nodes_blocking().unwrap().find_map(Result::ok).unwrap();
+    std::thread::sleep(Duration::from_millis(200)); // and readable (udev-less: devtmpfs)
+    let o = Command::new(bin())
+        .args(["run", "--controller", auto.to_str().unwrap(), "--duration", "0.3", "--fast"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("more than one gamepad") && err.contains("Pendulum Second Pad"), "{err}");
+    drop((touch, second));
     let preset = dir.path().join("pad.toml");
     std::fs::write(&preset, format!("kind = \"gamepad\"\ndevice = \"{}\"\ntorque_limit_nm = 0.8\n", node.display()))
         .unwrap();
