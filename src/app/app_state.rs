@@ -110,6 +110,8 @@ pub struct AppState {
     pub selected: usize,
     /// The preset loaded into the session.
     pub loaded: String,
+    /// While a load is being built: the preset that stays loaded if it fails.
+    pub loading_from: Option<String>,
     /// Latest sample.
     pub latest: Telemetry,
     /// Latest loop statistics.
@@ -292,6 +294,7 @@ impl AppState {
             presets,
             selected,
             loaded: loaded.to_string(),
+            loading_from: None,
             latest: Telemetry::default(),
             stats: LoopStats::default(),
             angle: Series::new(HISTORY_S, 2048),
@@ -324,6 +327,20 @@ impl AppState {
             funnel: None,
             gamepad: None,
         }
+    }
+
+    /// A load failed: the session keeps the preset it had (the list's ▶ and the status bar say
+    /// so again), and the reason is logged.
+    pub fn load_failed(&mut self, line: String) {
+        if let Some(prev) = self.loading_from.take() {
+            self.loaded = prev;
+        }
+        self.log_line(line);
+    }
+
+    /// A load succeeded.
+    pub fn load_done(&mut self) {
+        self.loading_from = None;
     }
 
     /// Append a log line (the screen's is bounded; the summary's history up to

@@ -167,6 +167,10 @@ fn on_key(s: &mut AppState, k: KeyEvent) -> Vec<Action> {
 }
 
 fn load(s: &mut AppState, name: String) -> Vec<Action> {
+    // the first of overlapping loads remembers what the session really has
+    if s.loading_from.is_none() {
+        s.loading_from = Some(s.loaded.clone());
+    }
     s.loaded = name.clone();
     vec![Action::Load(name)]
 }

@@ -384,7 +384,7 @@ impl Jobs {
                 state.log_line(format!("building '{name}'…"));
                 self.building = Some(Build { name, rx, started: std::time::Instant::now() });
             }
-            Err(e) => state.log_line(format!("cannot load '{name}': {e}")),
+            Err(e) => state.load_failed(format!("cannot load '{name}': {e}")),
         }
     }
 
@@ -397,20 +397,21 @@ impl Jobs {
                 state.roa = c.roa();
                 state.funnel = c.funnel();
                 state.gamepad = c.gamepad();
+                state.load_done();
                 let cmd = Command::SwitchController(c, b.name.clone());
                 self.building = None;
                 return Some(cmd);
             }
-            Ok(Err(e)) => state.log_line(format!("cannot load '{}': {e}", b.name)),
+            Ok(Err(e)) => state.load_failed(format!("cannot load '{}': {e}", b.name)),
             Err(std::sync::mpsc::TryRecvError::Empty) if b.started.elapsed().as_secs_f64() <= self.build_budget_s => {
                 return None;
             }
-            Err(std::sync::mpsc::TryRecvError::Empty) => state.log_line(format!(
+            Err(std::sync::mpsc::TryRecvError::Empty) => state.load_failed(format!(
                 "cannot load '{}': building it took longer than {} s (console.build_budget_s); abandoned",
                 b.name, self.build_budget_s
             )),
             Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                state.log_line(format!("cannot load '{}': the build failed", b.name));
+                state.load_failed(format!("cannot load '{}': the build failed", b.name));
             }
         }
         self.building = None;

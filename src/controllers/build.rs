@@ -253,12 +253,10 @@ pub fn build_from_preset(
         PresetSpec::Gamepad { device, mapping, max_vel_rad_s, lqr } => {
             let pad = crate::input::open_gamepad(device.as_deref(), mapping)
                 .map_err(|source| BuildError::Gamepad { preset: preset.name.clone(), source })?;
-            Box::new(super::gamepad::Gamepad::new(
-                pad,
-                Lqr::new(p, limit, *lqr).map_err(riccati)?,
-                limit,
-                *max_vel_rad_s,
-            ))
+            Box::new(
+                super::gamepad::Gamepad::new(pad, Lqr::new(p, limit, *lqr).map_err(riccati)?, limit, *max_vel_rad_s)
+                    .with_enable_button(mapping.enable.is_some()),
+            )
         }
         PresetSpec::IlqrMpc { settings } => Box::new(
             super::ilqr_mpc::IlqrMpc::new(&p, limit, *settings)

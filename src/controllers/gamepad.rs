@@ -13,7 +13,9 @@
 //! (zero torque, disable) and records why; the last stick value is never used. The optional
 //! e-stop button fails it the same way. The stick gives torque only once it has been seen in
 //! its dead zone since the start (a thumb resting on it, or a trigger axis mapped by mistake,
-//! which rests at −1, gives none). The swing-up time is recorded by the session for every
+//! which rests at −1, gives none). With an `enable_button` mapped, the stick acts only while that
+//! button is held (a dead-man switch: a pad out of radio range that still reports its last values
+//! gives no torque once the operator lets go). The swing-up time is recorded by the session for every
 //! controller (`LoopStats::swingup_time_s`, the reference's criterion).
 
 use super::lqr::Lqr;
@@ -36,12 +38,20 @@ pub struct Gamepad {
     max_vel_rad_s: f64,
     /// Whether the stick has been centred since the last reset.
     centred: bool,
+    /// Whether a hold-to-enable button is mapped.
+    needs_enable: bool,
 }
 
 impl Gamepad {
     /// Drive with `pad`, hand over to `lqr`, cut off above `max_vel_rad_s`.
     pub fn new(pad: Arc<GamepadShared>, lqr: Lqr, limit: TorqueLimit, max_vel_rad_s: f64) -> Self {
-        Self { pad, lqr, limit, max_vel_rad_s, centred: false }
+        Self { pad, lqr, limit, max_vel_rad_s, centred: false, needs_enable: false }
+    }
+
+    /// Require the mapped hold-to-enable button for stick torque (a dead-man switch).
+    pub fn with_enable_button(mut self, needed: bool) -> Self {
+        self.needs_enable = needed;
+        self
     }
 
     /// The shared state (for the console).
@@ -80,7 +90,9 @@ impl Controller for Gamepad {
         // the stick acts only once it has been seen centred since the start: a resting thumb or
         // a trigger mapped by mistake (resting at −1) gives no torque
         self.centred |= stick == 0.0;
-        let mut u = if self.centred { stick * self.limit.nm() } else { 0.0 };
+        // with a hold-to-enable button mapped, the stick acts only while it is held
+        let enabled = !self.needs_enable || held(Button::Enable);
+        let mut u = if self.centred && enabled { stick * self.limit.nm() } else { 0.0 };
         if held(Button::TakeOverA) && held(Button::TakeOverB) {
             u = self.lqr.control(m)?.torque_nm.unwrap_or(0.0);
         }
@@ -170,6 +182,19 @@ mod tests {
         m.apply(&KeyEvent::new(KeyCode::BTN_TR, 0), RANGE, &pad);
         assert_eq!(tau(&mut c, at(3.0, 10.5)), 0.0, "above 10 rad/s: no torque");
         assert_eq!(tau(&mut c, at(3.0, -9.9)), 1.0);
+    }
+
+    #[test]
+    fn with_a_hold_to_enable_button_the_stick_acts_only_while_it_is_held() {
+        let (c, pad, _) = setup();
+        let mut c = c.with_enable_button(true);
+        let m = GamepadMapping { enable: Some(KeyCode::BTN_SOUTH), ..GamepadMapping::default() };
+        m.apply(&AbsoluteAxisEvent::new(AbsoluteAxisCode::ABS_X, 32767), RANGE, &pad);
+        assert_eq!(tau(&mut c, at(0.0, 0.0)), 0.0, "not held: no torque");
+        m.apply(&KeyEvent::new(KeyCode::BTN_SOUTH, 1), RANGE, &pad);
+        assert_eq!(tau(&mut c, at(0.0, 0.0)), 1.0);
+        m.apply(&KeyEvent::new(KeyCode::BTN_SOUTH, 0), RANGE, &pad);
+        assert_eq!(tau(&mut c, at(0.0, 0.0)), 0.0, "released: no torque, the stick still at full");
     }
 
     #[test]

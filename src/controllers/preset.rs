@@ -47,6 +47,7 @@ struct RawPreset {
     axis: Option<Field<String>>,
     take_over: Option<Field<[String; 2]>>,
     estop_button: Option<Field<String>>,
+    enable_button: Option<Field<String>>,
     dead_zone: Option<Field<f64>>,
     scale: Option<Field<f64>>,
     invert: Option<Field<bool>>,
@@ -119,6 +120,7 @@ const KINDS: [(&str, Kind, &[&str]); 13] = [
             "axis",
             "take_over",
             "estop_button",
+            "enable_button",
             "dead_zone",
             "scale",
             "invert",
@@ -323,6 +325,7 @@ fn set_keys(raw: &RawPreset) -> Vec<(&'static str, std::ops::Range<usize>)> {
         axis,
         take_over,
         estop_button,
+        enable_button,
         dead_zone,
         scale,
         invert,
@@ -467,9 +470,21 @@ fn gamepad_spec(loc: &Loc<'_>, raw: &RawPreset) -> Result<PresetSpec, ConfigErro
             "is also a take-over button (accepted: a button of its own)".into(),
         ));
     }
+    let enable = raw.enable_button.as_ref().map(|f| button("enable_button", f)).transpose()?;
+    if let (Some(e), Some(f)) = (enable, &raw.enable_button)
+        && (take_over.contains(&e) || estop == Some(e))
+    {
+        return Err(invalid(
+            loc,
+            "enable_button",
+            f,
+            "is also a take-over or the e-stop button (accepted: a button of its own)".into(),
+        ));
+    }
     let mapping = crate::input::GamepadMapping {
         axis,
         take_over,
+        enable,
         estop,
         dead_zone: raw
             .dead_zone

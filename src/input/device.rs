@@ -204,6 +204,7 @@ pub fn open_gamepad(device: Option<&str>, mapping: &GamepadMapping) -> Result<Ar
         shared.set_button(Button::TakeOverA, keys.contains(mapping.take_over[0]));
         shared.set_button(Button::TakeOverB, keys.contains(mapping.take_over[1]));
         shared.set_button(Button::Estop, mapping.estop.is_some_and(|k| keys.contains(k)));
+        shared.set_button(Button::Enable, mapping.enable.is_some_and(|k| keys.contains(k)));
     }
     dev.set_nonblocking(true).map_err(io)?;
     shared.set_connected(true);

@@ -28,6 +28,8 @@ pub struct GamepadMapping {
     pub take_over: [KeyCode; 2],
     /// A button that trips the e-stop, if any.
     pub estop: Option<KeyCode>,
+    /// A hold-to-enable (dead-man) button, if any: the stick gives torque only while it is held.
+    pub enable: Option<KeyCode>,
     /// Dead zone around the centre, as a fraction of the half range.
     pub dead_zone: f64,
     /// Gain on the stick (the result is clipped to ±1).
@@ -44,6 +46,7 @@ impl Default for GamepadMapping {
             axis: AbsoluteAxisCode::ABS_X,
             take_over: [KeyCode::BTN_TL, KeyCode::BTN_TR],
             estop: None,
+            enable: None,
             dead_zone: 0.05,
             scale: 1.0,
             invert: false,
@@ -78,6 +81,7 @@ impl GamepadMapping {
                     (Some(self.take_over[0]), Button::TakeOverA),
                     (Some(self.take_over[1]), Button::TakeOverB),
                     (self.estop, Button::Estop),
+                    (self.enable, Button::Enable),
                 ];
                 let mut any = false;
                 for (k, b) in mapped {

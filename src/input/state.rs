@@ -18,6 +18,8 @@ pub enum Button {
     TakeOverB,
     /// The e-stop button.
     Estop,
+    /// The hold-to-enable button.
+    Enable,
 }
 
 impl Button {
@@ -27,6 +29,7 @@ impl Button {
             Self::TakeOverA => 1,
             Self::TakeOverB => 2,
             Self::Estop => 4,
+            Self::Enable => 8,
         }
     }
 }
@@ -56,6 +59,8 @@ pub struct GamepadSnapshot {
     pub take_over: [bool; 2],
     /// The e-stop button.
     pub estop: bool,
+    /// The hold-to-enable button (false when none is mapped).
+    pub enable: bool,
     /// Seconds since the last event (a held stick sends none: this is not staleness).
     pub age_s: f64,
     /// Why the device was lost, once it was.
@@ -152,6 +157,7 @@ impl GamepadShared {
             stick: self.stick(),
             take_over: [self.pressed(Button::TakeOverA), self.pressed(Button::TakeOverB)],
             estop: self.pressed(Button::Estop),
+            enable: self.pressed(Button::Enable),
             age_s: (self.epoch.elapsed().as_nanos() as u64).saturating_sub(last) as f64 * 1e-9,
             error: self.error(),
         }

@@ -52,6 +52,7 @@ fn gamepad(f: &mut Frame, area: Rect, g: &crate::input::GamepadSnapshot, t: &The
             Span::raw(format!("take-over {} {}", on(g.take_over[0]), on(g.take_over[1]))),
             Span::styled(if take { "  LQR" } else { "" }, t.target()),
             Span::styled(if g.estop { "  E-STOP" } else { "" }, t.alarm()),
+            Span::styled(if g.enable { "  ENABLED" } else { "" }, t.ok()),
         ]),
         Line::from(Span::styled(format!("last event {:.1} s ago", g.age_s), t.dim())),
     ];

@@ -257,3 +257,16 @@ fn the_side_panel_shows_the_gamepad_and_its_loss() {
     s.gamepad = None;
     assert!(!snap(&s, 140, 45).contains("Gamepad"));
 }
+
+#[test]
+fn a_failed_load_leaves_the_loaded_preset_marked() {
+    let mut s = app(Mode::Sim);
+    feed(&mut s, SessionState::Disarmed, 0.5);
+    s.selected = 1; // lqr
+    let actions = update(&mut s, AppEvent::Key(crossterm::event::KeyEvent::from(crossterm::event::KeyCode::Enter)));
+    assert!(matches!(actions.as_slice(), [crate::app::Action::Load(n)] if n == "lqr"), "{actions:?}");
+    assert_eq!(s.loaded, "lqr");
+    s.load_failed("cannot load 'lqr': no gamepad".into());
+    assert_eq!(s.loaded, "energy-shaping-lqr", "the session's preset is marked again");
+    assert!(snap(&s, 140, 45).contains("▶ energy-shaping-lqr"));
+}

@@ -63,6 +63,10 @@ fn bad_gamepad_keys_are_named_with_their_line() {
         ("kind = \"gamepad\"\ndead_zone = 1.0\n", "'dead_zone' = 1.0"),
         ("kind = \"gamepad\"\ntake_over = [\"BTN_TL\", \"BTN_TL\"]\n", "names one button twice"),
         ("kind = \"gamepad\"\nestop_button = \"BTN_TR\"\n", "is also a take-over button"),
+        (
+            "kind = \"gamepad\"\nestop_button = \"BTN_SOUTH\"\nenable_button = \"BTN_SOUTH\"\n",
+            "'enable_button' = \"BTN_SOUTH\" is also a take-over or the e-stop button",
+        ),
         ("kind = \"gamepad\"\ndevice = \" \"\n", "'device' = \" \" is empty"),
         ("kind = \"gamepad\"\nmodel = \"x\"\n", "'model' = … is not used by kind 'gamepad'"),
         ("kind = \"lqr\"\ndevice = \"/dev/input/event3\"\n", "'device' = … is not used by kind 'lqr'"),
