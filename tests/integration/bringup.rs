@@ -314,7 +314,8 @@ fn a_virtual_session_is_recorded_by_default_unless_opted_out() {
         "{first:?}"
     );
     // the same second again: a new name, nothing overwritten
-    assert!(pendulum(&args).status.success());
+    let again = pendulum(&args);
+    assert!(again.status.success(), "{}", text(&again));
     assert_eq!(names(&dir.path().join("rec")).len(), 4, "{:?}", names(&dir.path().join("rec")));
     let dir2 = tempfile::tempdir().unwrap();
     let set2 = format!("recording.directory={:?}", dir2.path().join("rec").display().to_string());

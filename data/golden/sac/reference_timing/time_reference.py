@@ -2,6 +2,7 @@
 r"""Time the unmodified reference SacController.get_control_output (torch + stable-baselines3)
 and record deterministic outputs of the same policy, for comparison with the Rust port.
 
+    REFERENCE_PYTHON=<checkout>/software/python \
     ~/.cache/pendulum-torchvenv/bin/python data/golden/sac/reference_timing/time_reference.py \
         [--ref-python DIR] [--model ZIP] [--reps 5] [--calls 2000] [--out DIR]
 
@@ -22,8 +23,10 @@ import time
 import warnings
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-DEF_REF = "/work/shared/reference/original/software/python"
-DEF_MODEL = "/work/shared/reference/original/data/models/sac_model.zip"
+# the reference checkout's software/python (as the other reference scripts: REFERENCE_PYTHON)
+DEF_REF = os.environ.get("REFERENCE_PYTHON", "")
+# the reference's model, as copied into this repository (data/models/sac_model.zip)
+DEF_MODEL = os.path.normpath(os.path.join(HERE, "..", "..", "..", "models", "sac_model.zip"))
 LIMIT = 1.5
 
 # 20 states (theta [rad], omega [rad/s]): the 11 hand-picked ones of ../forward.csv, two more
@@ -105,6 +108,8 @@ def main():
     ap.add_argument("--calls", type=int, default=2000)
     ap.add_argument("--out", default=HERE)
     args = ap.parse_args()
+    if not args.ref_python:
+        ap.error("the reference's software/python directory: --ref-python DIR or REFERENCE_PYTHON=DIR")
 
     sys.path.insert(0, args.ref_python)
     import numpy as np
