@@ -299,8 +299,21 @@ fn bad_backend_and_fault_inputs_name_the_field_and_range() {
 fn a_virtual_session_is_recorded_by_default_unless_opted_out() {
     let dir = tempfile::tempdir().unwrap();
     let set = format!("recording.directory={:?}", dir.path().join("rec").display().to_string());
-    let args =
-        ["run", "--controller", "lqr", "--duration", "0.2", "--fast", "--set", "motor.backend=virtual", "--set", &set];
+    // --override-preflight: this test is about the recording, and on a loaded 2-core machine the
+    // virtual link's round-trip check (p99 < 5 ms) can fail and refuse the run
+    let args = [
+        "run",
+        "--controller",
+        "lqr",
+        "--duration",
+        "0.2",
+        "--fast",
+        "--set",
+        "motor.backend=virtual",
+        "--set",
+        &set,
+        "--override-preflight",
+    ];
     let o = pendulum(&args);
     assert!(o.status.success(), "{}", text(&o));
     let names = |d: &std::path::Path| -> Vec<String> {
