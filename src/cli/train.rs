@@ -7,9 +7,9 @@
 //! preset text, the command, the outcome). Ctrl-C stops the run and keeps what was written.
 
 use super::CliError;
-use crate::controllers::policy_file::{self, Algorithm as PolicyAlgorithm};
+use crate::controllers::policy_file::{self, Algorithm};
 use crate::rl::run::{CURVE_HEADER, train_sac};
-use crate::rl::settings::{Algorithm, TrainSettings};
+use crate::rl::settings::TrainSettings;
 use clap::{Args, ValueEnum};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -151,81 +151,55 @@ pub fn run(a: &TrainArgs) -> Result<ExitCode, CliError> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
             .progress_chars("#-"),
     );
+    let algo = s.algorithm;
     let mut write_err: Option<String> = None;
     let last_eval = std::cell::RefCell::new(String::from("eval —"));
     let t0 = std::time::Instant::now();
-    let outcome = match s.algorithm {
+    // each evaluation: the curve's row, the Rerun stream, the latest policy, a line on stderr
+    let mut on_row = |row: &crate::rl::run::CurveRow, policy: &crate::controllers::mlp::Mlp| {
+        if let Err(e) = writeln!(curves, "{}", row.csv()) {
+            write_err.get_or_insert(format!("{}: {e}", curves_path.display()));
+        }
+        if let Some(Err(e)) = stream.as_ref().map(|s| s.log(row)) {
+            write_err.get_or_insert(format!("--record: {e}"));
+        }
+        let latest = a.out.join("latest.safetensors");
+        if let Err(e) = policy_file::save_checkpoint(&latest, policy, algo, &provenance(row.step)) {
+            write_err.get_or_insert(e.to_string());
+        }
+        *last_eval.borrow_mut() = format!(
+            "eval {:.1} goal {:.0}%{}",
+            row.eval.mean_return,
+            100.0 * row.eval.goal_fraction,
+            if row.eval.passed { " PASSED" } else { "" }
+        );
+        let alpha = if algo == Algorithm::Sac { format!("  α {:.3}", row.stats.alpha) } else { String::new() };
+        eprintln!(
+            "step {:>8}  episodes {:>5}  return {:>9.2}  {}  critic {:.3e}{alpha}  {:.0} steps/s  {:.0} updates/s",
+            row.step,
+            row.episodes,
+            row.train_return,
+            last_eval.borrow(),
+            row.stats.critic_loss,
+            row.steps_per_s,
+            row.updates_per_s
+        );
+        bar.set_position(row.step as u64);
+    };
+    let stopped_by_signal = || stop.load(Ordering::Relaxed);
+    let outcome = match algo {
         Algorithm::Sac => train_sac(
             &s,
-            &mut |row, policy| {
-                if let Err(e) = writeln!(curves, "{}", row.csv()) {
-                    write_err.get_or_insert(format!("{}: {e}", curves_path.display()));
-                }
-                if let Some(Err(e)) = stream.as_ref().map(|s| s.log(row)) {
-                    write_err.get_or_insert(format!("--record: {e}"));
-                }
-                let latest = a.out.join("latest.safetensors");
-                if let Err(e) =
-                    policy_file::save_checkpoint(&latest, policy, PolicyAlgorithm::Sac, &provenance(row.step))
-                {
-                    write_err.get_or_insert(e.to_string());
-                }
-                *last_eval.borrow_mut() = format!(
-                    "eval {:.1} goal {:.0}%{}",
-                    row.eval.mean_return,
-                    100.0 * row.eval.goal_fraction,
-                    if row.eval.passed { " PASSED" } else { "" }
-                );
-                eprintln!(
-                    "step {:>8}  episodes {:>5}  return {:>9.2}  {}  critic {:.3e}  α {:.3}  {:.0} steps/s  {:.0} updates/s",
-                    row.step,
-                    row.episodes,
-                    row.train_return,
-                    last_eval.borrow(),
-                    row.stats.critic_loss,
-                    row.stats.alpha,
-                    row.steps_per_s,
-                    row.updates_per_s
-                );
-            },
+            &mut on_row,
             &mut |step, episodes, ret| {
                 if step % 100 == 0 {
                     bar.set_position(step as u64);
                     bar.set_message(format!("sac ep {episodes} return {ret:.1} | {}", last_eval.borrow()));
                 }
             },
-            &|| stop.load(Ordering::Relaxed),
+            &stopped_by_signal,
         ),
-        Algorithm::Ddpg => crate::rl::ddpg::train_ddpg(
-            &s,
-            &mut |row, policy| {
-                if let Err(e) = writeln!(curves, "{}", row.csv()) {
-                    write_err.get_or_insert(format!("{}: {e}", curves_path.display()));
-                }
-                if let Some(Err(e)) = stream.as_ref().map(|s| s.log(row)) {
-                    write_err.get_or_insert(format!("--record: {e}"));
-                }
-                let latest = a.out.join("latest.safetensors");
-                if let Err(e) =
-                    policy_file::save_checkpoint(&latest, policy, PolicyAlgorithm::Ddpg, &provenance(row.step))
-                {
-                    write_err.get_or_insert(e.to_string());
-                }
-                eprintln!(
-                    "step {:>8}  episodes {:>5}  return {:>9.2}  eval {:.1} goal {:.0}%{}  critic {:.3e}  {:.0} steps/s",
-                    row.step,
-                    row.episodes,
-                    row.train_return,
-                    row.eval.mean_return,
-                    100.0 * row.eval.goal_fraction,
-                    if row.eval.passed { " PASSED" } else { "" },
-                    row.stats.critic_loss,
-                    row.steps_per_s
-                );
-                bar.set_position(row.step as u64);
-            },
-            &|| stop.load(Ordering::Relaxed),
-        ),
+        Algorithm::Ddpg => crate::rl::ddpg::train_ddpg(&s, &mut on_row, &stopped_by_signal),
     };
     bar.finish_and_clear();
     if let Some(s) = &stream {
@@ -234,10 +208,6 @@ pub fn run(a: &TrainArgs) -> Result<ExitCode, CliError> {
     if let Some(e) = write_err {
         return Err(CliError::Failed(format!("writing the run's files: {e}")));
     }
-    let algo = match s.algorithm {
-        Algorithm::Sac => PolicyAlgorithm::Sac,
-        Algorithm::Ddpg => PolicyAlgorithm::Ddpg,
-    };
     let (o, stopped) = match outcome {
         Ok(o) => (o, false),
         // Ctrl-C/SIGTERM: what was learned so far is written all the same, and the record says so

@@ -94,6 +94,16 @@ impl SourceText {
     }
 }
 
+/// A file's own text locates its fields by their spans (`name:line:column`).
+impl super::check::Locator for SourceText {
+    fn locate(&self, _field: &str, span: &Range<usize>) -> String {
+        SourceText::locate(self, span)
+    }
+    fn file(&self) -> &str {
+        &self.name
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -18,13 +18,12 @@
 use super::env::{PendulumEnv, RandomInit};
 use super::net::{Adam, Init, Net, OutAct};
 use super::replay::{Batch, Replay};
-use super::run::{CurveRow, Evaluation, Outcome, TrainError};
-use super::sac::{SacStats, row_major};
+use super::run::{CurveRow, EvalPoint, Outcome, RunLog, TrainError, evaluate};
+use super::sac::SacStats;
 use super::settings::TrainSettings;
-use crate::controllers::mlp::{Layers, Mlp};
+use crate::controllers::mlp::Mlp;
 use crate::rng::Mt19937;
 use nalgebra::DMatrix;
-use std::time::Instant;
 
 /// The OU process's parameters (the reference's `OUActionNoise` as its trainer builds it).
 const OU_THETA: f64 = 0.15;
@@ -167,45 +166,7 @@ impl DdpgAgent {
 
     /// The actor as the controllers' policy network (μ head, no log-std).
     pub fn policy(&self) -> Mlp {
-        let l = &self.actor.layers;
-        Mlp::new(Layers {
-            n_in: self.actor.n_in(),
-            hidden: l[0].w.nrows(),
-            w1: row_major(&l[0].w),
-            b1: l[0].b.iter().copied().collect(),
-            w2: row_major(&l[1].w),
-            b2: l[1].b.iter().copied().collect(),
-            w_mu: l[2].w.row(0).iter().copied().collect(),
-            b_mu: l[2].b[0],
-            log_std: None,
-        })
-        .expect("the actor's shapes are a policy's")
-    }
-}
-
-fn validate(env: &mut PendulumEnv, agent: &DdpgAgent, reps: usize, rng: &mut Mt19937) -> Evaluation {
-    let w = env.obs_width();
-    let max_steps = env.settings().max_steps;
-    let (mut returns, mut goals) = (vec![], vec![]);
-    for ep in 0..reps {
-        let init = if ep as f64 <= reps as f64 / 2.0 { RandomInit::Rest } else { RandomInit::StartVicinity };
-        let mut obs = env.reset(init, rng);
-        let mut ret = 0.0;
-        for _ in 0..max_steps {
-            let s = env.step(f64::from(agent.act(&obs[..w])));
-            ret += s.reward;
-            obs = s.obs;
-            if s.done {
-                break;
-            }
-        }
-        returns.push(ret);
-        goals.push(env.is_goal(&obs));
-    }
-    Evaluation {
-        mean_return: returns.iter().sum::<f64>() / reps as f64,
-        goal_fraction: goals.iter().filter(|g| **g).count() as f64 / reps as f64,
-        passed: env.validation_passed(&returns, &goals),
+        self.actor.to_policy()
     }
 }
 
@@ -227,25 +188,14 @@ pub fn train_ddpg(
     let mut replay = Replay::new(w, c.buffer_size);
     let mut noise = 0.0f64;
     let (mut step, mut updates, mut next_eval) = (0usize, 0usize, s.eval_every);
-    let mut returns: Vec<f64> = vec![];
-    let mut curve = vec![];
-    let (mut best, mut best_step, mut best_return) = (agent.policy(), 0, f64::NEG_INFINITY);
-    let mut passed_at = None;
+    let mut log = RunLog::new(agent.policy());
     let mut acc = (0f32, 0f32, 0usize);
-    let t0 = Instant::now();
     while step < s.steps {
         let mut obs = env.reset(s.env.random_init, &mut rng);
         let mut ret = 0.0;
         for _ in 0..s.env.max_steps {
             if stop() {
-                return Err(TrainError::Stopped(Box::new(Outcome {
-                    curve,
-                    best,
-                    best_step,
-                    last: agent.policy(),
-                    passed_at: None,
-                    steps: step,
-                })));
+                return Err(TrainError::Stopped(Box::new(log.outcome(agent.policy(), step))));
             }
             noise += OU_THETA * (0.0 - noise) * OU_DT + OU_SIGMA * OU_DT.sqrt() * rng.randn();
             let a = agent.act(&obs[..w]) + noise as f32;
@@ -263,40 +213,27 @@ pub fn train_ddpg(
                 break;
             }
         }
-        returns.push(ret);
+        log.episode(ret);
         if step >= next_eval || step >= s.steps {
             next_eval = (step / s.eval_every + 1) * s.eval_every;
             if !agent.is_finite() {
                 return Err(TrainError::Diverged(step));
             }
-            let eval = validate(&mut eval_env, &agent, s.eval_episodes, &mut eval_rng);
-            let elapsed = t0.elapsed().as_secs_f64().max(1e-9);
+            // the reference's validation: episodes with index ≤ n/2 from rest, the others nearby
+            let reps = s.eval_episodes;
+            let init =
+                |k: usize| if k as f64 <= reps as f64 / 2.0 { RandomInit::Rest } else { RandomInit::StartVicinity };
+            let eval =
+                evaluate(&mut eval_env, &mut |o| agent.act(o), reps, &init, Some(s.env.max_steps), &mut eval_rng);
             let k = acc.2.max(1) as f32;
-            let recent = &returns[returns.len().saturating_sub(10)..];
-            let row = CurveRow {
-                step,
-                episodes: returns.len(),
-                train_return: recent.iter().sum::<f64>() / recent.len() as f64,
-                eval,
-                stats: SacStats { critic_loss: acc.0 / k, actor_loss: acc.1 / k, alpha: 0.0, entropy: 0.0 },
-                steps_per_s: step as f64 / elapsed,
-                updates_per_s: updates as f64 / elapsed,
-            };
+            let stats = SacStats { critic_loss: acc.0 / k, actor_loss: acc.1 / k, alpha: 0.0, entropy: 0.0 };
             acc = (0.0, 0.0, 0);
-            let policy = agent.policy();
-            if eval.mean_return > best_return {
-                (best, best_step, best_return) = (policy.clone(), step, eval.mean_return);
-            }
-            on_row(&row, &policy);
-            curve.push(row);
-            if eval.passed {
-                passed_at = Some(step);
-                (best, best_step) = (policy, step);
+            if log.record(EvalPoint { step, updates, eval, stats, stop: eval.passed }, agent.policy(), on_row) {
                 break;
             }
         }
     }
-    Ok(Outcome { curve, best, best_step, last: agent.policy(), passed_at, steps: step })
+    Ok(log.outcome(agent.policy(), step))
 }
 
 #[cfg(test)]

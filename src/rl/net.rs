@@ -13,8 +13,14 @@
 //! (stable-baselines3), or Keras's default, Glorot-uniform weights U(±√(6/(fan_in+fan_out)))
 //! and zero biases (the reference's DDPG).
 
+use crate::controllers::mlp::{Layers, Mlp};
 use crate::rng::Mt19937;
 use nalgebra::{DMatrix, DVector};
+
+/// A matrix in PyTorch's row-major layout.
+fn row_major(m: &DMatrix<f32>) -> Vec<f32> {
+    m.transpose().as_slice().to_vec()
+}
 
 /// One dense layer: `w` is `[out, in]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -181,6 +187,25 @@ impl Net {
             t.w.zip_apply(&s.w, |t, s| *t = tau * s + (1.0 - tau) * *t);
             t.b.zip_apply(&s.b, |t, s| *t = tau * s + (1.0 - tau) * *t);
         }
+    }
+
+    /// This net as the controllers' policy network: it must be an actor n_in → H → H → 1 or 2,
+    /// whose first output is μ and whose second, if any, is SAC's log-std head.
+    pub fn to_policy(&self) -> Mlp {
+        let l = &self.layers;
+        let row = |k: usize| l[2].w.row(k).iter().copied().collect::<Vec<f32>>();
+        Mlp::new(Layers {
+            n_in: self.n_in(),
+            hidden: l[0].w.nrows(),
+            w1: row_major(&l[0].w),
+            b1: l[0].b.iter().copied().collect(),
+            w2: row_major(&l[1].w),
+            b2: l[1].b.iter().copied().collect(),
+            w_mu: row(0),
+            b_mu: l[2].b[0],
+            log_std: (l[2].w.nrows() == 2).then(|| (row(1), l[2].b[1])),
+        })
+        .expect("an actor's shapes are a policy's")
     }
 
     /// Whether every parameter is finite.

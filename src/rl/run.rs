@@ -97,21 +97,24 @@ pub enum TrainError {
     Stopped(Box<Outcome>),
 }
 
-/// Evaluate `policy` deterministically.
+/// Evaluate a policy deterministically over `episodes` episodes: episode k starts as
+/// `init(k)` and lasts until `done` (SAC's evaluation) or `max_steps` steps (the DDPG trainer's
+/// own loop), whichever comes first.
 pub fn evaluate(
     env: &mut PendulumEnv,
     act: &mut dyn FnMut(&[f32]) -> f32,
     episodes: usize,
-    init: RandomInit,
+    init: &dyn Fn(usize) -> RandomInit,
+    max_steps: Option<usize>,
     rng: &mut Mt19937,
 ) -> Evaluation {
     let w = env.obs_width();
     let mut returns = Vec::with_capacity(episodes);
     let mut goals = Vec::with_capacity(episodes);
-    for _ in 0..episodes {
-        let mut obs = env.reset(init, rng);
+    for k in 0..episodes {
+        let mut obs = env.reset(init(k), rng);
         let mut ret = 0.0;
-        loop {
+        for _ in 0..max_steps.unwrap_or(usize::MAX) {
             let s = env.step(f64::from(act(&obs[..w])));
             ret += s.reward;
             obs = s.obs;
@@ -130,8 +133,97 @@ pub fn evaluate(
     }
 }
 
+/// One evaluation of a run, as a learner reports it to its [`RunLog`].
+pub(super) struct EvalPoint {
+    /// Environment steps so far.
+    pub step: usize,
+    /// Gradient updates so far.
+    pub updates: usize,
+    /// The evaluation.
+    pub eval: Evaluation,
+    /// Mean update statistics since the last evaluation.
+    pub stats: SacStats,
+    /// Whether the run's stop criterion passed.
+    pub stop: bool,
+}
+
+/// What both learners keep as a run goes: the training returns, the curve, the best
+/// evaluation's policy, the step the stop criterion passed at.
+pub(super) struct RunLog {
+    returns: Vec<f64>,
+    curve: Vec<CurveRow>,
+    best: Mlp,
+    best_step: usize,
+    best_return: f64,
+    passed_at: Option<usize>,
+    t0: Instant,
+}
+
+impl RunLog {
+    /// An empty log whose best policy is, until an evaluation, `initial`.
+    pub(super) fn new(initial: Mlp) -> Self {
+        Self {
+            returns: Vec::new(),
+            curve: Vec::new(),
+            best: initial,
+            best_step: 0,
+            best_return: f64::NEG_INFINITY,
+            passed_at: None,
+            t0: Instant::now(),
+        }
+    }
+
+    /// A training episode ended with return `ret`.
+    pub(super) fn episode(&mut self, ret: f64) {
+        self.returns.push(ret);
+    }
+
+    /// Episodes so far and the last one's return (NaN before the first).
+    pub(super) fn episodes(&self) -> (usize, f64) {
+        (self.returns.len(), self.returns.last().copied().unwrap_or(f64::NAN))
+    }
+
+    /// Record evaluation `e`; hand its row and `policy` to `on_row`. Returns whether the run
+    /// stops here (`e.stop`), in which case `policy` is the one kept.
+    pub(super) fn record(&mut self, e: EvalPoint, policy: Mlp, on_row: &mut dyn FnMut(&CurveRow, &Mlp)) -> bool {
+        let EvalPoint { step, updates, eval, stats, stop } = e;
+        let elapsed = self.t0.elapsed().as_secs_f64().max(1e-9);
+        let recent = &self.returns[self.returns.len().saturating_sub(10)..];
+        let row = CurveRow {
+            step,
+            episodes: self.returns.len(),
+            train_return: if recent.is_empty() { f64::NAN } else { recent.iter().sum::<f64>() / recent.len() as f64 },
+            eval,
+            stats,
+            steps_per_s: step as f64 / elapsed,
+            updates_per_s: updates as f64 / elapsed,
+        };
+        on_row(&row, &policy);
+        self.curve.push(row);
+        if stop || eval.mean_return > self.best_return {
+            (self.best, self.best_step, self.best_return) = (policy, step, eval.mean_return);
+        }
+        if stop {
+            self.passed_at = Some(step);
+        }
+        stop
+    }
+
+    /// The outcome after `steps` steps, with the last policy `last`.
+    pub(super) fn outcome(self, last: Mlp, steps: usize) -> Outcome {
+        Outcome {
+            curve: self.curve,
+            best: self.best,
+            best_step: self.best_step,
+            last,
+            passed_at: self.passed_at,
+            steps,
+        }
+    }
+}
+
 /// Train SAC as `s` says. `on_row` sees each curve row (progress, checkpoints) and the current
-/// policy; `stop` is polled every step.
+/// policy; `on_step` each step (step, episodes, last return); `stop` is polled every step.
 pub fn train_sac(
     s: &TrainSettings,
     on_row: &mut dyn FnMut(&CurveRow, &Mlp),
@@ -145,26 +237,15 @@ pub fn train_sac(
     let mut eval_rng = Mt19937::new(s.seed.wrapping_add(1));
     let mut agent = SacAgent::new(w, s.agent, s.seed.wrapping_add(2));
     let mut replay = Replay::new(w, s.agent.buffer_size);
+    let mut log = RunLog::new(agent.policy());
     let mut obs = env.reset(s.env.random_init, &mut rng);
     let mut episode_return = 0.0;
-    let mut returns: Vec<f64> = Vec::new();
-    let mut curve = Vec::new();
     let mut acc = (SacStats::default(), 0usize);
-    let (mut best, mut best_step, mut best_return) = (agent.policy(), 0, f64::NEG_INFINITY);
-    let mut passed_at = None;
-    let t0 = Instant::now();
     let mut updates = 0usize;
     let mut step = 0;
     while step < s.steps {
         if stop() {
-            return Err(TrainError::Stopped(Box::new(Outcome {
-                curve,
-                best,
-                best_step,
-                last: agent.policy(),
-                passed_at: None,
-                steps: step,
-            })));
+            return Err(TrainError::Stopped(Box::new(log.outcome(agent.policy(), step))));
         }
         let a =
             if step < s.agent.learning_starts { (rng.rand() * 2.0 - 1.0) as f32 } else { agent.act(&obs[..w], false) };
@@ -173,7 +254,7 @@ pub fn train_sac(
         episode_return += st.reward;
         obs = st.obs;
         if st.done {
-            returns.push(episode_return);
+            log.episode(episode_return);
             episode_return = 0.0;
             obs = env.reset(s.env.random_init, &mut rng);
         }
@@ -189,53 +270,38 @@ pub fn train_sac(
             acc.1 += 1;
         }
         step += 1;
-        let elapsed = t0.elapsed().as_secs_f64().max(1e-9);
-        on_step(step, returns.len(), returns.last().copied().unwrap_or(f64::NAN));
+        let (episodes, last_return) = log.episodes();
+        on_step(step, episodes, last_return);
         if step % s.eval_every == 0 || step == s.steps {
             if !agent.is_finite() {
                 return Err(TrainError::Diverged(step));
             }
-            let eval =
-                evaluate(&mut eval_env, &mut |o| agent.act(o, true), s.eval_episodes, s.eval_init, &mut eval_rng);
+            let eval = evaluate(
+                &mut eval_env,
+                &mut |o| agent.act(o, true),
+                s.eval_episodes,
+                &|_| s.eval_init,
+                None,
+                &mut eval_rng,
+            );
             let n = acc.1.max(1) as f32;
-            let recent = &returns[returns.len().saturating_sub(10)..];
-            let row = CurveRow {
-                step,
-                episodes: returns.len(),
-                train_return: if recent.is_empty() {
-                    f64::NAN
-                } else {
-                    recent.iter().sum::<f64>() / recent.len() as f64
-                },
-                eval,
-                stats: SacStats {
-                    critic_loss: acc.0.critic_loss / n,
-                    actor_loss: acc.0.actor_loss / n,
-                    alpha: acc.0.alpha,
-                    entropy: acc.0.entropy / n,
-                },
-                steps_per_s: step as f64 / elapsed,
-                updates_per_s: updates as f64 / elapsed,
+            let stats = SacStats {
+                critic_loss: acc.0.critic_loss / n,
+                actor_loss: acc.0.actor_loss / n,
+                alpha: acc.0.alpha,
+                entropy: acc.0.entropy / n,
             };
             acc = (SacStats::default(), 0);
-            let policy = agent.policy();
-            if eval.mean_return > best_return {
-                (best, best_step, best_return) = (policy.clone(), step, eval.mean_return);
-            }
-            on_row(&row, &policy);
-            curve.push(row);
             let stop_now = match s.reward_threshold {
                 Some(t) => eval.mean_return > t,
                 None => eval.passed,
             };
-            if stop_now {
-                passed_at = Some(step);
-                (best, best_step) = (policy, step);
+            if log.record(EvalPoint { step, updates, eval, stats, stop: stop_now }, agent.policy(), on_row) {
                 break;
             }
         }
     }
-    Ok(Outcome { curve, best, best_step, last: agent.policy(), passed_at, steps: step })
+    Ok(log.outcome(agent.policy(), step))
 }
 
 #[cfg(test)]

@@ -18,7 +18,7 @@
 
 use super::net::{Adam, Init, Net, OutAct, ScalarAdam};
 use super::replay::{Batch, critic_input};
-use crate::controllers::mlp::{Layers, Mlp};
+use crate::controllers::mlp::Mlp;
 use crate::rng::Mt19937;
 use nalgebra::DMatrix;
 
@@ -234,26 +234,8 @@ impl SacAgent {
 
     /// The actor as the controllers' policy network.
     pub fn policy(&self) -> Mlp {
-        let l = &self.actor.layers;
-        let h = self.cfg.hidden;
-        Mlp::new(Layers {
-            n_in: self.actor.n_in(),
-            hidden: h,
-            w1: row_major(&l[0].w),
-            b1: l[0].b.iter().copied().collect(),
-            w2: row_major(&l[1].w),
-            b2: l[1].b.iter().copied().collect(),
-            w_mu: l[2].w.row(0).iter().copied().collect(),
-            b_mu: l[2].b[0],
-            log_std: Some((l[2].w.row(1).iter().copied().collect(), l[2].b[1])),
-        })
-        .expect("the actor's shapes are a policy's")
+        self.actor.to_policy()
     }
-}
-
-/// A matrix in PyTorch's row-major layout.
-pub fn row_major(m: &DMatrix<f32>) -> Vec<f32> {
-    m.transpose().as_slice().to_vec()
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@
 use super::env::{EnvSettings, RandomInit};
 use super::reward::{REWARD_NAMES, RewardType};
 use super::sac::SacConfig;
-use crate::config::check::{Bound, Locator, integer, invalid, number};
+use crate::config::check::{Bound, integer, invalid, number};
 use crate::config::raw::Field;
 use crate::config::{ConfigError, SourceText};
 use crate::controllers::observation::StateRepresentation;
@@ -15,14 +15,7 @@ use serde::Deserialize;
 use std::f64::consts::PI;
 use std::path::Path;
 
-/// The learning algorithm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Algorithm {
-    /// Soft actor-critic.
-    Sac,
-    /// Deep deterministic policy gradient.
-    Ddpg,
-}
+pub use crate::controllers::policy_file::Algorithm;
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -114,16 +107,6 @@ pub struct TrainSettings {
     pub reward_threshold: Option<f64>,
 }
 
-struct Loc<'a>(&'a SourceText);
-impl Locator for Loc<'_> {
-    fn locate(&self, _field: &str, span: &std::ops::Range<usize>) -> String {
-        self.0.locate(span)
-    }
-    fn file(&self) -> &str {
-        &self.0.name
-    }
-}
-
 impl TrainSettings {
     /// Load and validate a training preset.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
@@ -133,21 +116,21 @@ impl TrainSettings {
     /// Validate preset text.
     pub fn from_source(src: &SourceText) -> Result<Self, ConfigError> {
         let raw: RawTrain = src.parse()?;
-        let loc = Loc(src);
+        let loc: &dyn crate::config::check::Locator = src;
         let algorithm = match &raw.algorithm {
             None => Algorithm::Sac,
             Some(f) => match f.get_ref().as_str() {
                 "sac" => Algorithm::Sac,
                 "ddpg" => Algorithm::Ddpg,
-                _ => return Err(invalid(&loc, "algorithm", f, "is not a learner (accepted: sac, ddpg)".into())),
+                _ => return Err(invalid(loc, "algorithm", f, "is not a learner (accepted: sac, ddpg)".into())),
             },
         };
         let sac = algorithm == Algorithm::Sac;
         let num = |name: &str, f: &Option<Field<f64>>, d: f64, lo: Bound, hi: Bound, unit: &str| {
-            f.as_ref().map_or(Ok(d), |f| number(&loc, name, f, lo, hi, unit))
+            f.as_ref().map_or(Ok(d), |f| number(loc, name, f, lo, hi, unit))
         };
         let int = |name: &str, f: &Option<Field<i64>>, d: i64, lo: i64, hi: i64| {
-            f.as_ref().map_or(Ok(d), |f| integer(&loc, name, f, lo, hi, "")).map(|v| v as usize)
+            f.as_ref().map_or(Ok(d), |f| integer(loc, name, f, lo, hi, "")).map(|v| v as usize)
         };
         let p = &raw.pendulum;
         let (pos, big) = (Bound::Open(0.0), Bound::Closed(1e3));
@@ -165,7 +148,7 @@ impl TrainSettings {
             match f {
                 None => Ok(None),
                 Some(f) if names.contains(&f.get_ref().as_str()) => Ok(Some(f.get_ref().clone())),
-                Some(f) => Err(invalid(&loc, name, f, format!("is not accepted (accepted: {})", names.join(", ")))),
+                Some(f) => Err(invalid(loc, name, f, format!("is not accepted (accepted: {})", names.join(", ")))),
             }
         };
         let scheme = match choose("environment.integrator", &e.integrator, &["runge_kutta", "euler"])?.as_deref() {
@@ -185,7 +168,7 @@ impl TrainSettings {
         let representation = match &e.state_representation {
             None => StateRepresentation::Two,
             Some(f) => StateRepresentation::from_int(*f.get_ref())
-                .ok_or_else(|| invalid(&loc, "environment.state_representation", f, "(accepted: 2, 3)".into()))?,
+                .ok_or_else(|| invalid(loc, "environment.state_representation", f, "(accepted: 2, 3)".into()))?,
         };
         let pair = |name: &str, f: &Option<Field<[f64; 2]>>, d: [f64; 2], lo: f64| -> Result<(f64, f64), ConfigError> {
             let Some(f) = f else { return Ok((d[0], d[1])) };
@@ -193,7 +176,7 @@ impl TrainSettings {
             if v.iter().all(|x| x.is_finite() && *x >= lo) {
                 Ok((v[0], v[1]))
             } else {
-                Err(invalid(&loc, name, f, format!("(accepted: two finite numbers ≥ {lo})")))
+                Err(invalid(loc, name, f, format!("(accepted: two finite numbers ≥ {lo})")))
             }
         };
         let env = EnvSettings {
@@ -255,7 +238,7 @@ impl TrainSettings {
         };
         if sac && let Some(f) = &a.actor_learning_rate {
             return Err(invalid(
-                &loc,
+                loc,
                 "agent.actor_learning_rate",
                 f,
                 "is DDPG's (SAC uses agent.learning_rate for all its networks)".into(),
@@ -267,7 +250,7 @@ impl TrainSettings {
             .unwrap_or(RandomInit::StartVicinity);
         if !sac && let Some(f) = &r.eval_init {
             return Err(invalid(
-                &loc,
+                loc,
                 "run.eval_init",
                 f,
                 "is SAC's (DDPG validates from rest and its vicinity, as the reference)".into(),
@@ -275,7 +258,7 @@ impl TrainSettings {
         }
         if !sac && let Some(f) = &r.reward_threshold {
             return Err(invalid(
-                &loc,
+                loc,
                 "run.reward_threshold",
                 f,
                 "is SAC's (DDPG stops on the validation criterion)".into(),
@@ -283,7 +266,7 @@ impl TrainSettings {
         }
         if !sac && let Some(f) = &a.learning_starts {
             return Err(invalid(
-                &loc,
+                loc,
                 "agent.learning_starts",
                 f,
                 "is SAC's (DDPG learns once the buffer holds a batch)".into(),
@@ -292,7 +275,7 @@ impl TrainSettings {
         let reward_threshold = r
             .reward_threshold
             .as_ref()
-            .map(|f| number(&loc, "run.reward_threshold", f, Bound::Unbounded, Bound::Unbounded, ""))
+            .map(|f| number(loc, "run.reward_threshold", f, Bound::Unbounded, Bound::Unbounded, ""))
             .transpose()?;
         Ok(Self {
             algorithm,

@@ -127,30 +127,29 @@ fn a_ddpg_checkpoint_gives_the_reference_controllers_torques_in_both_representat
     assert_eq!((loaded.algorithm, loaded.state_representation), (Algorithm::Ddpg, Some(3)));
 }
 
-#[test]
-fn the_reference_sac_policy_swings_up_and_holds_its_training_pendulum() {
-    // m 0.57288, l 0.5, b 0.1 (the built-in profile), τ ≤ 1.5 N·m, dt 0.01 s
-    let o = pendulum(&[
-        "sim",
-        "--controller",
-        "sac-reference",
-        "--set",
-        "pendulum.torque_limit_nm=1.5",
-        "--tf",
-        "10",
-        "--out",
-        "-",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
-    let csv = String::from_utf8_lossy(&o.stdout);
+/// `pendulum sim` of `preset` (a name or a path) for 10 s on the reference's training pendulum
+/// (the built-in profile: m 0.57288, l 0.5, b 0.1; τ ≤ 1.5 N·m, dt 0.01 s), checked to stay
+/// within 0.1 rad of the top at under 0.5 rad/s from `hold_from_s` on and within 1.5 N·m
+/// throughout; its CSV.
+pub fn swings_up_and_holds_the_training_pendulum(preset: &str, hold_from_s: f64) -> String {
+    let o =
+        pendulum(&["sim", "--controller", preset, "--set", "pendulum.torque_limit_nm=1.5", "--tf", "10", "--out", "-"]);
+    assert!(o.status.success(), "{preset}: {}", text(&o));
+    let csv = String::from_utf8_lossy(&o.stdout).into_owned();
     let rows: Vec<Vec<f64>> =
         csv.lines().skip(1).map(|l| l.split(',').take(4).map(|c| c.parse().unwrap()).collect()).collect();
-    let held = rows.iter().filter(|r| r[0] >= 8.0).all(|r| {
+    let held = rows.iter().filter(|r| r[0] >= hold_from_s).all(|r| {
         let d = (r[1] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
         (d.abs() - std::f64::consts::PI).abs() < 0.1 && r[2].abs() < 0.5
     });
-    assert!(held, "not at the top over the last 2 s: {:?}", rows.last());
-    assert!(rows.iter().all(|r| r[3].abs() <= 1.5 + 1e-12), "the preset's 1.5 N·m bound");
+    assert!(held, "{preset}: not at the top from {hold_from_s} s on: {:?}", rows.last());
+    assert!(rows.iter().all(|r| r[3].abs() <= 1.5 + 1e-12), "{preset}: the 1.5 N·m bound");
+    csv
+}
+
+#[test]
+fn the_reference_sac_policy_swings_up_and_holds_its_training_pendulum() {
+    swings_up_and_holds_the_training_pendulum("sac-reference", 8.0);
 }
 
 #[test]
@@ -211,24 +210,7 @@ fn a_sampling_sac_preset_swings_up_reproducibly() {
     let m = repo("data/models/sac_model.zip");
     std::fs::write(&p, format!("kind = \"sac\"\nmodel = \"{}\"\ndeterministic = false\nseed = 11\n", m.display()))
         .unwrap();
-    let run = || {
-        let o = pendulum(&[
-            "sim",
-            "--controller",
-            p.to_str().unwrap(),
-            "--set",
-            "pendulum.torque_limit_nm=1.5",
-            "--tf",
-            "10",
-            "--out",
-            "-",
-        ]);
-        assert!(o.status.success(), "{}", text(&o));
-        String::from_utf8_lossy(&o.stdout).into_owned()
-    };
-    let (a, b) = (run(), run());
-    assert_eq!(a, b, "a seeded sampling run is reproducible");
-    let last: Vec<f64> = a.lines().last().unwrap().split(',').take(3).map(|c| c.parse().unwrap()).collect();
-    let d = (last[1] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-    assert!((d.abs() - std::f64::consts::PI).abs() < 0.2, "sampling SAC ends at the top: {last:?}");
+    // sampling: held from 9 s on (a noisier arrival than the mean's), and the same run twice
+    let run = || swings_up_and_holds_the_training_pendulum(p.to_str().unwrap(), 9.0);
+    assert_eq!(run(), run(), "a seeded sampling run is reproducible");
 }

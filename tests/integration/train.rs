@@ -92,27 +92,7 @@ fn bad_training_inputs_are_named_and_nothing_is_trained() {
 #[test]
 fn the_shipped_learned_policies_swing_up_and_hold_the_training_pendulum() {
     for preset in ["sac", "ddpg"] {
-        let o = pendulum(&[
-            "sim",
-            "--controller",
-            preset,
-            "--set",
-            "pendulum.torque_limit_nm=1.5",
-            "--tf",
-            "10",
-            "--out",
-            "-",
-        ]);
-        assert!(o.status.success(), "{preset}: {}", text(&o));
-        let csv = String::from_utf8_lossy(&o.stdout);
-        let rows: Vec<Vec<f64>> =
-            csv.lines().skip(1).map(|l| l.split(',').take(4).map(|c| c.parse().unwrap()).collect()).collect();
-        let held = rows.iter().filter(|r| r[0] >= 7.0).all(|r| {
-            let d = (r[1] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-            (d.abs() - std::f64::consts::PI).abs() < 0.1 && r[2].abs() < 0.5
-        });
-        assert!(held, "{preset}: not at the top over the last 3 s: {:?}", rows.last());
-        assert!(rows.iter().all(|r| r[3].abs() <= 1.5 + 1e-12), "{preset}: the 1.5 N·m bound");
+        crate::sac::swings_up_and_holds_the_training_pendulum(preset, 7.0);
         // the record of the run that made it: the validation criterion passed
         let record = std::fs::read_to_string(repo(&format!("data/models/{preset}/run.toml"))).unwrap();
         assert!(record.lines().any(|l| l.starts_with("passed_at = ") && !l.contains("never")), "{preset}: {record}");
